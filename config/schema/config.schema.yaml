@@ -1,0 +1,31 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+$id: config.schema.yaml
+title: dfpipe study config (config/config.yaml)
+type: object
+additionalProperties: false
+required: [scenes]
+properties:
+  study:
+    type: string
+    default: study
+    description: Study name, used as the report title
+  scenes:
+    type: array
+    minItems: 1
+    items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
+    description: Scene names; each is the file <scene_dir>/<name>.yaml
+  scene_dir:
+    type: string
+    default: config/scenes
+    description: Folder holding the scene files
+  rheology:
+    $ref: rheology.schema.yaml
+  capture:
+    $ref: capture.schema.yaml
+  report:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      enabled: {type: boolean, default: true, description: "write results/report.html"}
+      benchmarks_dir: {type: string, default: benchmarks/results, description: "folder of benchmark tables to include"}

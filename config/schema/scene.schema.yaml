@@ -1,0 +1,41 @@
+$schema: "https://json-schema.org/draft/2020-12/schema"
+$id: scene.schema.yaml
+title: dfpipe scene
+description: >
+  One debris-flow scene. A scene leaves out the blocks it does not need
+  (erodible_bed, gauges, reservoir); the workflow then runs no job for them.
+  Every key, unit and default is documented in docs/scenes.md.
+type: object
+additionalProperties: false
+required: [terrain, release]
+properties:
+  name:
+    type: string
+    pattern: "^[A-Za-z0-9_.-]+$"
+    description: Scene name (default the file stem); outputs land in results/<name>/.
+  description:
+    type: string
+  crs:
+    type: string
+    description: >
+      Coordinate reference system (EPSG code like "EPSG:6670", or WKT). For a file
+      with no CRS it is the CRS assumed; for a geographic file it is the target of
+      reprojection (default its UTM zone); for synthetic terrain it is attached.
+  terrain:
+    $ref: terrain.schema.yaml#/$defs/terrain
+  release:
+    type: array
+    minItems: 1
+    description: Release areas; each gets an initial flow thickness (m, normal to the bed).
+    items:
+      $ref: terrain.schema.yaml#/$defs/release_area
+  erodible_bed:
+    $ref: terrain.schema.yaml#/$defs/erodible_bed
+  gauges:
+    type: array
+    items:
+      $ref: terrain.schema.yaml#/$defs/gauge
+  runout:
+    $ref: runout.schema.yaml
+  reservoir:
+    $ref: reservoir.schema.yaml

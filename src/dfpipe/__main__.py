@@ -1,0 +1,5 @@
+import sys
+
+from dfpipe.cli import main
+
+sys.exit(main())

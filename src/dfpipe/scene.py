@@ -1,0 +1,142 @@
+"""Scene and study-config loading with JSON-Schema validation and defaults.
+
+The schemas live in ``config/schema/`` (shipped in the wheel as
+``dfpipe/schema``). ``scene.schema.yaml`` references one file per block
+(``terrain.schema.yaml``, ``runout.schema.yaml``, ...). The CLI and the
+Snakefile both call :func:`load_scene`, so a scene is judged the same way in
+both places. Defaults given in the schema are filled in.
+"""
+
+from __future__ import annotations
+
+import copy
+import difflib
+import functools
+import os
+from pathlib import Path
+from typing import Any
+
+import yaml
+
+from dfpipe.errors import InputError
+
+
+def schema_dir() -> Path:
+    """The schema folder: the repository's ``config/schema`` or the installed copy."""
+    repo = Path(__file__).resolve().parents[2] / "config" / "schema"
+    if repo.is_dir():
+        return repo
+    return Path(__file__).resolve().parent / "schema"
+
+
+@functools.lru_cache(maxsize=None)
+def _registry_and_schemas():
+    from referencing import Registry, Resource
+
+    schemas = {}
+    for p in sorted(schema_dir().glob("*.schema.yaml")):
+        with open(p, encoding="utf-8") as fh:
+            schemas[p.name] = yaml.safe_load(fh)
+    resources = [(name, Resource.from_contents(s, default_specification=_draft())) for name, s in schemas.items()]
+    return Registry().with_resources(resources), schemas
+
+
+def _draft():
+    from referencing.jsonschema import DRAFT202012
+
+    return DRAFT202012
+
+
+def _defaulting_validator():
+    from jsonschema import Draft202012Validator, validators
+
+    base = Draft202012Validator.VALIDATORS["properties"]
+
+    def fill_defaults(validator, properties, instance, schema):
+        if isinstance(instance, dict):
+            for prop, sub in properties.items():
+                if isinstance(sub, dict) and "default" in sub and prop not in instance:
+                    instance[prop] = copy.deepcopy(sub["default"])
+        yield from base(validator, properties, instance, schema)
+
+    return validators.extend(Draft202012Validator, {"properties": fill_defaults})
+
+
+def _error_key(err) -> str:
+    path = ".".join(str(p) for p in err.absolute_path)
+    if err.validator == "additionalProperties":
+        extra = [k for k in err.instance if k not in err.schema.get("properties", {})]
+        known = list(err.schema.get("properties", {}))
+        if extra:
+            key = f"{path}.{extra[0]}" if path else extra[0]
+            hint = difflib.get_close_matches(extra[0], known, n=1)
+            err.message = f"unknown key '{extra[0]}'" + (f" (did you mean '{hint[0]}'?)" if hint else "") + (
+                f"; allowed: {', '.join(known)}")
+            return key
+    if err.validator == "required":
+        missing = err.message.split("'")[1] if "'" in err.message else ""
+        return f"{path}.{missing}" if path and missing else (missing or path)
+    return path or "(top level)"
+
+
+def validate(instance: dict, schema_name: str, file: str | os.PathLike) -> dict:
+    """Validate (and fill defaults into a copy of) ``instance``; raise InputError naming file and key."""
+    registry, schemas = _registry_and_schemas()
+    if schema_name not in schemas:
+        raise InputError(f"schema {schema_name} not found in {schema_dir()}")
+    data = copy.deepcopy(instance)
+    cls = _defaulting_validator()
+    validator = cls(schemas[schema_name], registry=registry)
+    errors = sorted(validator.iter_errors(data), key=lambda e: (len(list(e.absolute_path)), e.path))
+    if errors:
+        err = errors[0]
+        if err.validator in ("oneOf", "anyOf") and err.context:
+            err = sorted(err.context, key=lambda e: -len(list(e.absolute_path)))[0]
+        key = _error_key(err)
+        raise InputError(err.message, file=str(file), key=key)
+    return data
+
+
+def read_yaml(path: str | os.PathLike) -> Any:
+    p = Path(path)
+    if not p.is_file():
+        raise InputError("file not found", file=str(p))
+    try:
+        with open(p, encoding="utf-8") as fh:
+            data = yaml.safe_load(fh)
+    except yaml.YAMLError as exc:
+        raise InputError(f"not valid YAML ({exc})", file=str(p)) from exc
+    return data
+
+
+def load_scene(path: str | os.PathLike) -> dict:
+    """Read, validate and complete a scene file.
+
+    Relative paths inside the scene (terrain file, polygons, rasters) are
+    resolved against the current working directory first, then the scene's
+    folder; ``scene['_file']`` and ``scene['name']`` are set.
+    """
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError("a scene must be a YAML mapping of blocks", file=str(path))
+    scene = validate(data, "scene.schema.yaml", path)
+    scene["_file"] = str(path)
+    scene.setdefault("name", Path(path).stem)
+    return scene
+
+
+def load_study(path: str | os.PathLike) -> dict:
+    """Read and validate the study config (``config/config.yaml``)."""
+    data = read_yaml(path)
+    if not isinstance(data, dict):
+        raise InputError("the study config must be a YAML mapping", file=str(path))
+    return validate(data, "config.schema.yaml", path)
+
+
+def resolve_path(scene: dict, relpath: str) -> Path:
+    """A path named in a scene: as given if it exists, else relative to the scene file."""
+    p = Path(relpath)
+    if p.is_absolute() or p.exists():
+        return p
+    alt = Path(scene.get("_file", ".")).parent / p
+    return alt if alt.exists() else p
