@@ -1,0 +1,143 @@
+"""``dfpipe surrogate design|fit|capture``: design table, response surfaces, Monte Carlo capture rates."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    from dfpipe.cli import add_common
+
+    p = subparsers.add_parser(
+        "surrogate", help="design of experiments, response surfaces and Monte Carlo capture rates",
+        description="Design of experiments over the reservoir stage, least-squares response surfaces of the "
+        "overflow volumes and Monte Carlo capture rates (docs/capture.md).")
+    sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
+
+    d = sub.add_parser("design", help="write the design table (one row per reservoir case)")
+    d.add_argument("--config", required=True, help="study config with a capture block")
+    d.add_argument("-o", "--output", required=True, help="design CSV (tau_B Pa, eta_B Pa s, slope_deg, water_level m, case)")
+    add_common(d)
+    d.set_defaults(func=run)
+
+    f = sub.add_parser("fit", help="fit response surfaces of the overflow volumes to reservoir case files")
+    f.add_argument("cases", nargs="+", metavar="CASE", help="reservoir case netCDF files (dfpipe reservoir output)")
+    f.add_argument("--config", required=True, help="study config with a capture block")
+    f.add_argument("-o", "--output", required=True, help="surfaces JSON")
+    f.add_argument("--plots", default=None, help="folder for parity / residual PNGs")
+    add_common(f)
+    f.set_defaults(func=run)
+
+    c = sub.add_parser("capture", help="Monte Carlo capture rates per water level on the fitted surfaces")
+    c.add_argument("surfaces", help="surfaces JSON from 'dfpipe surrogate fit'")
+    c.add_argument("--parameters", default=None,
+                   help="rheology parameters.nc (joint samples of C_v, tau_y, eta_B); default the config's distributions")
+    c.add_argument("--config", required=True, help="study config with a capture block")
+    c.add_argument("-o", "--output", required=True, help="capture netCDF")
+    c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
+    c.add_argument("--summary", default=None, help="YAML summary (statistics per water level, finding check)")
+    add_common(c)
+    c.set_defaults(func=run)
+
+
+def _capture_config(path: str) -> dict:
+    from dfpipe.errors import InputError
+    from dfpipe.scene import load_study, validate
+
+    study = load_study(path)
+    if not study.get("capture"):
+        raise InputError("the study config has no capture block", file=path, key="capture")
+    # validate the block again on its own: defaults are not filled through the study schema's $ref
+    return validate(study["capture"], "capture.schema.yaml", path)
+
+
+def run(args: argparse.Namespace) -> int:
+    cfg = _capture_config(args.config)
+    if args.action == "design":
+        return _design(args, cfg)
+    if args.action == "fit":
+        return _fit(args, cfg)
+    return _capture(args, cfg)
+
+
+def _design(args, cfg) -> int:
+    from dfpipe.io.atomic import atomic_path
+    from dfpipe.surrogate.design import design_table
+    from dfpipe.surrogate.naming import case_name
+
+    table = design_table(cfg, file=args.config)
+    table["case"] = [case_name(*row) for row in table[["tau_B", "eta_B", "slope_deg", "water_level"]].to_numpy()]
+    with atomic_path(args.output) as tmp:
+        table.to_csv(tmp, index=False)
+    return 0
+
+
+def _fit(args, cfg) -> int:
+    import json
+    import logging
+
+    from dfpipe.io.atomic import write_text_atomic
+    from dfpipe.surrogate.cases import read_cases
+    from dfpipe.surrogate.surfaces import fit_surfaces, plot_diagnostics
+
+    cases = read_cases(args.cases)
+    surfaces = fit_surfaces(cases, cfg["models"])
+    surfaces["allow_extrapolation"] = bool(cfg["allow_extrapolation"])
+    log = logging.getLogger("dfpipe.surrogate")
+    for name, rec in surfaces["responses"].items():
+        m = rec["models"][rec["chosen"]]
+        log.info("%s: chosen %s (Q2 %s, R2 %s) by %s", name, rec["chosen"], m["q2"], m["r2"], rec["selection"])
+        for model, why in rec["dropped"].items():
+            log.warning("%s: model %s dropped: %s", name, model, why)
+    write_text_atomic(args.output, json.dumps(surfaces, indent=1) + "\n")
+    if args.plots:
+        plot_diagnostics(surfaces, args.plots)
+    return 0
+
+
+def _capture(args, cfg) -> int:
+    import json
+
+    import yaml
+
+    from dfpipe.errors import InputError
+    from dfpipe.io.atomic import write_text_atomic
+    from dfpipe.surrogate import montecarlo
+
+    try:
+        with open(args.surfaces, encoding="utf-8") as fh:
+            surfaces = json.load(fh)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read surfaces JSON ({exc})", file=args.surfaces) from exc
+    for key in ("design_box", "responses", "inflow_volume"):
+        if key not in surfaces:
+            raise InputError("key missing (not a 'dfpipe surrogate fit' output?)", file=args.surfaces, key=key)
+    params = montecarlo.read_parameters(args.parameters) if args.parameters else None
+    try:
+        arrays, summary = montecarlo.run(surfaces, cfg, params, config_file=args.config,
+                                         parameters_file=args.parameters)
+    except InputError as exc:
+        if exc.file is None:
+            exc = InputError(exc.message, file=args.surfaces, key=exc.key)
+        raise exc from None
+    montecarlo.write_dataset(montecarlo.to_dataset(arrays, summary), args.output)
+    if args.summary:
+        write_text_atomic(args.summary, yaml.safe_dump(_plain(summary), sort_keys=False))
+    if args.plots:
+        montecarlo.plot_capture(arrays, summary, args.plots)
+    return 0
+
+
+def _plain(obj):
+    """numpy scalars/arrays to plain Python for YAML."""
+    import numpy as np
+
+    if isinstance(obj, dict):
+        return {str(k): _plain(v) for k, v in obj.items()}
+    if isinstance(obj, (list, tuple)):
+        return [_plain(v) for v in obj]
+    if isinstance(obj, np.ndarray):
+        return [_plain(v) for v in obj.tolist()]
+    if isinstance(obj, np.generic):
+        return obj.item()
+    return obj
