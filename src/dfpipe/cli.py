@@ -55,6 +55,8 @@ def setup_runtime(args) -> None:
         handlers=handlers,
         force=True,
     )
+    for noisy in ("rasterio", "fiona", "numba", "matplotlib"):  # their INFO chatter is not ours
+        logging.getLogger(noisy).setLevel(logging.WARNING)
     threads = getattr(args, "threads", None)
     if threads:
         from dfpipe.runtime import set_threads

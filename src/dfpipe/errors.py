@@ -13,7 +13,7 @@ class InputError(Exception):
     def __init__(self, message: str, file: str | None = None, key: str | None = None):
         self.file = None if file is None else str(file)
         self.key = key
-        self.message = message
+        self.message = " ".join(str(message).split())  # one line, always
         super().__init__(self.__str__())
 
     def __str__(self) -> str:

@@ -62,11 +62,30 @@ def _defaulting_validator():
     return validators.extend(Draft202012Validator, {"properties": fill_defaults})
 
 
+def _resolve(sub: dict) -> dict:
+    """A subschema, following a local or cross-file $ref one level (for key hints)."""
+    ref = sub.get("$ref")
+    if not ref:
+        return sub
+    _, schemas = _registry_and_schemas()
+    name, _, frag = ref.partition("#")
+    docs = [schemas[name]] if name in schemas else list(schemas.values())
+    for doc in docs:  # a local ref: the first schema file that has the fragment
+        node = doc
+        for part in [p for p in frag.split("/") if p]:
+            node = node.get(part, {}) if isinstance(node, dict) else {}
+        if node:
+            return node
+    return sub
+
+
 def _error_key(err) -> str:
     path = ".".join(str(p) for p in err.absolute_path)
-    if err.validator == "additionalProperties":
-        extra = [k for k in err.instance if k not in err.schema.get("properties", {})]
+    if err.validator in ("additionalProperties", "unevaluatedProperties"):
         known = list(err.schema.get("properties", {}))
+        for sub in err.schema.get("allOf", []):
+            known += list(_resolve(sub).get("properties", {}))
+        extra = [k for k in err.instance if k not in known]
         if extra:
             key = f"{path}.{extra[0]}" if path else extra[0]
             hint = difflib.get_close_matches(extra[0], known, n=1)

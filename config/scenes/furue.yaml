@@ -1,0 +1,26 @@
+# Real terrain: Furue river catchment (Aso, Kumamoto), 10 m PWRI/GSI grid.
+# A ~3,660 m3 release on the steep upper slope runs down the channel over an
+# erodible bed (the abstract's Marumori case grew 3,660 -> 4,930 m3).
+name: furue
+description: Furue river, release on the upper escarpment, erodible channel bed
+terrain:
+  source: file
+  path: resources/terrain/furue_10m.tif
+  extent: [11800, -9400, 13400, -7300]
+  cell_size: 10.0
+release:
+  - name: upper slope
+    box: [12870, -9030, 12930, -8970]
+    volume: 3660.0
+erodible_bed:
+  areas:
+    - name: channel
+      polygon: resources/terrain/furue_erodible_channel.geojson
+      depth: 0.5
+  friction_angle_deg: 30.0
+  cohesion: 0.0
+  pore_pressure_ratio: 0.4
+  density: 2000.0
+gauges:
+  - name: fan_apex
+    line: [[12200, -8500], [12500, -8300]]

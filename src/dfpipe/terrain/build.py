@@ -1,0 +1,169 @@
+"""Build the terrain dataset of a scene (docs/interfaces.md, terrain.nc)."""
+
+from __future__ import annotations
+
+import logging
+
+import numpy as np
+import xarray as xr
+
+from dfpipe.errors import InputError
+from dfpipe.scene import resolve_path
+from dfpipe.terrain import derive, rasterise, read, synthetic
+
+log = logging.getLogger("dfpipe.terrain")
+
+SYNTHETIC_DEFAULTS = {  # (length, width) in metres per generator
+    "inclined_plane": (100.0, 20.0),
+    "usgs_flume": (110.0, 3.0),
+    "valley_reservoir": (400.0, 80.0),
+}
+# Synthetic terrain with no scene crs: metres, no scale distortion near (0, 0).
+LOCAL_TM = "+proj=tmerc +lat_0=0 +lon_0=0 +k=1 +x_0=0 +y_0=0 +ellps=WGS84 +units=m +no_defs"
+VALLEY_DEFAULTS = dict(upper_slope_deg=25.0, lower_slope_deg=10.0, break_x=150.0, side_slope_deg=20.0,
+                       basin_start_x=300.0, basin_depth=3.0, embankment_x=360.0, crest_height=5.0,
+                       crest_width=4.0, embankment_slope=2.0)
+
+
+def synthetic_elevation(scene: dict):
+    from rasterio.crs import CRS
+
+    t = scene["terrain"]
+    src = t["source"]
+    length = t.get("length", SYNTHETIC_DEFAULTS[src][0])
+    width = t.get("width", SYNTHETIC_DEFAULTS[src][1])
+    cell = t.get("cell_size", 1.0)
+    if cell > min(length, width) / 2:
+        raise InputError(f"cell_size {cell} m is too coarse for a {length} x {width} m terrain",
+                         file=scene["_file"], key="terrain.cell_size")
+    origin = tuple(t.get("origin", (0.0, 0.0)))
+    if src == "inclined_plane":
+        x, y, z = synthetic.inclined_plane(cell, t.get("slope_deg", 35.0), length, width, origin)
+    elif src == "usgs_flume":
+        x, y, z = synthetic.usgs_flume(cell, length, width, origin=None if "origin" not in t or
+                                       t["origin"] == [0.0, 0.0] else origin)
+    else:
+        v = {**VALLEY_DEFAULTS, **t.get("valley", {})}
+        x, y, z = synthetic.valley_reservoir(cell, v, length, width, origin)
+    crs = read.parse_crs(scene["crs"], scene["_file"], "crs") if scene.get("crs") else CRS.from_proj4(LOCAL_TM)
+    if not scene.get("crs"):
+        log.info("synthetic terrain without a scene crs: tagged with a local transverse Mercator (metres, scale 1 at the origin)")
+    return x, y, z, crs, 0
+
+
+def file_elevation(scene: dict):
+    """Read, check CRS, fill small holes, then crop/resample/reproject to the scene grid."""
+    t, file = scene["terrain"], scene["_file"]
+    if "path" not in t:
+        raise InputError("terrain source 'file' needs a 'path'", file=file, key="terrain.path")
+    raster = read.read_raster(resolve_path(scene, t["path"]), file, "terrain.path", t.get("variable"))
+    dst_crs = read.target_crs(raster, scene, file)
+    raster.values, filled, masked = derive.fill_small_holes(raster.values, t["fill_max_cells"])
+    if filled or masked:
+        log.info("NODATA: %d cells filled in small holes, %d cells masked in large holes", filled, masked)
+    bounds = read.native_bounds(raster, dst_crs)
+    cell = t.get("cell_size") or read.native_cell(raster, dst_crs)
+    ext = t.get("extent") or list(bounds)
+    xmin, ymin, xmax, ymax = ext
+    if xmin >= xmax or ymin >= ymax:
+        raise InputError(f"extent {ext} is empty (need xmin < xmax, ymin < ymax)", file=file, key="terrain.extent")
+    tol = 1e-6 * max(abs(v) for v in bounds) + 1e-9
+    if xmin < bounds[0] - tol or ymin < bounds[1] - tol or xmax > bounds[2] + tol or ymax > bounds[3] + tol:
+        raise InputError(f"extent {ext} is outside the raster's bounds {[round(b, 3) for b in bounds]}",
+                         file=file, key="terrain.extent")
+    nx, ny = int(np.floor((xmax - xmin) / cell + 1e-9)), int(np.floor((ymax - ymin) / cell + 1e-9))
+    if nx < 2 or ny < 2:
+        raise InputError(f"cell_size {cell} m leaves fewer than 2 x 2 cells in the extent", file=file,
+                         key="terrain.cell_size")
+    x = xmin + (np.arange(nx) + 0.5) * cell
+    y = ymax - (np.arange(ny) + 0.5) * cell
+    grid = rasterise.Grid(x, y, dst_crs)
+    z = read.warp(raster, grid.transform, grid.shape, dst_crs, "bilinear")
+    return x, y, z, dst_crs, filled
+
+
+def area_sum(grid, items: list, value_key: str, scene: dict, block: str, valid: np.ndarray,
+             offset: int = 0) -> np.ndarray:
+    """Sum the area fields of a block; an area on NODATA or off the grid is an error naming it."""
+    total = np.zeros(grid.shape)
+    for i, item in enumerate(items, start=offset):
+        key = block if block.endswith("footprint") else f"{block}[{i}]"
+        key += f" ({item['name']})" if item.get("name") else ""
+        field = rasterise.area_field(grid, item, value_key, scene, key)
+        inside = field > 0
+        if not inside.any():
+            raise InputError("area covers no cell of the terrain (outside the extent?)", file=scene["_file"], key=key)
+        if (inside & ~valid).any():
+            raise InputError(f"area touches NODATA terrain in {int((inside & ~valid).sum())} cells",
+                             file=scene["_file"], key=key)
+        total += field
+    return total
+
+
+def release_field(grid, scene: dict, valid: np.ndarray, normal_z: np.ndarray) -> np.ndarray:
+    total = np.zeros(grid.shape)
+    cell_area = grid.cell**2
+    for i, item in enumerate(scene["release"]):
+        key = f"release[{i}]"
+        h = area_sum(grid, [item], "thickness", scene, "release", valid, offset=i)
+        if item.get("volume"):
+            vol = float(np.sum(h / normal_z) * cell_area)  # normal thickness over the sloping area
+            h *= item["volume"] / vol
+            log.info("%s: thickness scaled to hold %.6g m3", key, item["volume"])
+        total += h
+    return total
+
+
+def build_terrain(scene: dict) -> xr.Dataset:
+    src = scene["terrain"]["source"]
+    x, y, z, crs, filled = file_elevation(scene) if src == "file" else synthetic_elevation(scene)
+    grid = rasterise.Grid(x, y, crs)
+    valid = np.isfinite(z)
+    if not valid.any():
+        raise InputError("the terrain has no valid cell in the extent", file=scene["_file"], key="terrain")
+    zf = np.where(valid, z, np.nan)
+    fields = derive.derived_fields(np.where(valid, z, np.nanmean(z)), grid.cell, grid.cell)
+    for k in fields:
+        fields[k] = np.where(valid, fields[k], np.nan)
+    nz = np.where(valid, fields["normal_z"], 1.0)
+    data = {
+        "elevation": (zf, "m", "terrain elevation", "surface_altitude"),
+        "valid": (valid.astype("int8"), "1", "1 where the terrain is valid, 0 in masked NODATA", None),
+        "slope": (fields["slope"], "degree", "steepest slope angle", None),
+        "aspect": (fields["aspect"], "degree", "downslope direction clockwise from grid north", None),
+        "normal_x": (fields["normal_x"], "1", "upward unit normal, x component", None),
+        "normal_y": (fields["normal_y"], "1", "upward unit normal, y component", None),
+        "normal_z": (fields["normal_z"], "1", "upward unit normal, z component", None),
+        "curvature": (fields["curvature"], "m-1", "Laplacian of elevation (positive concave up)", None),
+        "release_thickness": (release_field(grid, scene, valid, nz), "m",
+                              "initial flow thickness normal to the bed", None),
+    }
+    attrs = {"scene": scene.get("name", ""), "cell_size": grid.cell, "nodata_cells_filled": filled}
+    bed = scene.get("erodible_bed")
+    if bed:
+        data["erodible_depth"] = (area_sum(grid, bed["areas"], "depth", scene, "erodible_bed.areas", valid), "m",
+                                  "erodible depth measured vertically", None)
+    gauges = scene.get("gauges") or []
+    if gauges:
+        mask = np.zeros(grid.shape, dtype="int16")
+        for i, g in enumerate(gauges):
+            m = rasterise.line_mask(grid, g["line"])
+            if not m.any():
+                raise InputError("gauge line crosses no cell of the terrain", file=scene["_file"],
+                                 key=f"gauges[{i}] ({g['name']})")
+            mask[m & (mask == 0)] = i + 1
+        data["gauge_mask"] = (mask, "1", "index+1 of the gauge line crossing the cell (0: none)", None)
+        attrs["gauge_names"] = ",".join(g["name"] for g in gauges)
+    footprint = (scene.get("reservoir") or {}).get("footprint")
+    if footprint:
+        item = {**footprint, "value": 1.0}
+        m = area_sum(grid, [item], "value", scene, "reservoir.footprint", valid) > 0
+        data["reservoir_mask"] = (m.astype("int8"), "1", "1 inside the reservoir footprint", None)
+    ds = xr.Dataset(coords={"x": x, "y": y}, attrs=attrs)
+    for name, (values, units, long_name, std) in data.items():
+        a = {"units": units, "long_name": long_name}
+        if std:
+            a["standard_name"] = std
+        ds[name] = (("y", "x"), values, a)
+    ds.attrs["crs_wkt"] = crs.to_wkt()
+    return ds
