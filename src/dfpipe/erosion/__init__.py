@@ -1,0 +1,1 @@
+"""Erodible-bed budget: what each erodible area held, lost and has left after a runout."""

@@ -1,0 +1,23 @@
+# Erodible-bed budget: only for scenes with an erodible_bed block.
+rule erosion_budget:
+    input:
+        scene=scene_file,
+        terrain="results/{scene}/terrain.nc",
+        runout="results/{scene}/runout.nc",
+    output:
+        budget="results/{scene}/bed_budget.csv",
+        bed="results/{scene}/maps/bed_elevation_final.tif",
+    log:
+        "logs/{scene}/erosion_budget.log",
+    benchmark:
+        "results/{scene}/benchmarks/erosion_budget.tsv"
+    threads: 1
+    params:
+        py=PY,
+    shell:
+        "{params.py} -m dfpipe erosion {input.scene} --terrain {input.terrain} --runout {input.runout}"
+        " -o {output.budget} --bed-map {output.bed} > {log} 2>&1"
+
+
+def erosion_targets():
+    return expand("results/{scene}/bed_budget.csv", scene=scenes_with("erodible_bed"))
