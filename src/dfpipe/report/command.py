@@ -1,0 +1,34 @@
+"""``dfpipe report``: the study report as one self-contained HTML file."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    from dfpipe.cli import add_common
+
+    p = subparsers.add_parser(
+        "report",
+        help="write the self-contained HTML study report",
+        description="Read every stage output of a study under RESULTS and write one self-contained HTML "
+        "report (figures embedded as base64 PNG) plus the figures as PNG files. Sections whose inputs are "
+        "absent are listed as 'not part of this study'; a corrupt input stops with an error naming the file.",
+        formatter_class=argparse.ArgumentDefaultsHelpFormatter,
+    )
+    p.add_argument("--config", action="append", required=True, metavar="STUDY.yaml",
+                   help="study config; give it more than once to merge files in order (later wins, as "
+                   "Snakemake merges --configfile)")
+    p.add_argument("--results", default="results", help="folder holding the stage outputs")
+    p.add_argument("-o", "--output", default="results/report.html", help="HTML file to write")
+    p.add_argument("--figures", default=None, metavar="DIR",
+                   help="folder for the PNG figures (default: <output stem>_figures beside the HTML)")
+    add_common(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from dfpipe.report import build_report
+
+    build_report(args.config, args.results, args.output, args.figures)
+    return 0

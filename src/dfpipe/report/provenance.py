@@ -1,0 +1,81 @@
+"""Provenance: input files with sha256, the study config, package versions, job wall times."""
+
+from __future__ import annotations
+
+import hashlib
+import platform
+from importlib import metadata
+from pathlib import Path
+
+import yaml
+
+from dfpipe.errors import InputError
+from dfpipe.report.html import Section, Table
+from dfpipe.report.study import Study
+
+PACKAGES = ("dfpipe", "numpy", "numba", "scipy", "xarray", "rasterio", "snakemake", "matplotlib", "pandas",
+            "netCDF4")
+
+
+def sha256(path: Path) -> str:
+    digest = hashlib.sha256()
+    with open(path, "rb") as fh:
+        for block in iter(lambda: fh.read(1 << 20), b""):
+            digest.update(block)
+    return digest.hexdigest()
+
+
+def versions() -> list[list[str]]:
+    rows = [["python", platform.python_version()]]
+    for name in PACKAGES:
+        try:
+            rows.append([name, metadata.version(name)])
+        except metadata.PackageNotFoundError:
+            if name == "dfpipe":  # running from a source tree without an install
+                import dfpipe
+
+                rows.append([name, f"{dfpipe.__version__} (source tree)"])
+            else:
+                rows.append([name, "not installed"])
+    return rows
+
+
+def benchmark_rows(results: Path) -> list[list]:
+    """One row per Snakemake ``benchmark:`` TSV under ``results/**/benchmarks/``."""
+    import pandas as pd
+
+    rows = []
+    for path in sorted(results.glob("**/benchmarks/*.tsv")):
+        try:
+            df = pd.read_csv(path, sep="\t")
+            first = df.iloc[0]
+            seconds = float(first["s"])
+        except (KeyError, IndexError, ValueError, pd.errors.ParserError, pd.errors.EmptyDataError) as exc:
+            raise InputError(f"not a Snakemake benchmark table ({exc})", file=str(path), key="s") from exc
+        job = path.relative_to(results).with_suffix("")
+        rows.append([str(job).replace("/benchmarks/", " : "), seconds, first.get("max_rss", float("nan")),
+                     first.get("cpu_time", float("nan"))])
+    return rows
+
+
+def build(study: Study, extra_files: list[Path]) -> Section:
+    files = list(study.used)
+    for scene in study.scenes:
+        p = study.scene_file(scene)
+        if p.is_file() and p not in files:
+            files.insert(len(study.config_files), p)
+    files += [f for f in extra_files if f not in files]
+    section = Section(key="provenance", title="Provenance", level=2)
+    section.tables.append(Table("Input files of this report", ["file", "bytes", "sha256"],
+                                [[str(p), p.stat().st_size, sha256(p)] for p in files if p.is_file()]))
+    section.tables.append(Table("Software", ["package", "version"], versions()))
+    walls = benchmark_rows(study.results)
+    if walls:
+        section.tables.append(Table("Job wall times (Snakemake benchmark files)",
+                                    ["job", "wall time (s)", "max RSS (MB)", "CPU time (s)"], walls))
+    else:
+        section.notes.append(f"No Snakemake benchmark files under {study.results}/**/benchmarks/.")
+    section.preformatted.append(("Study config (validated, defaults filled, from "
+                                 + ", ".join(str(f) for f in study.config_files) + ")",
+                                 yaml.safe_dump(study.config, sort_keys=False, allow_unicode=True)))
+    return section

@@ -1,0 +1,105 @@
+"""Reservoir section: one table over all cases, and per case snapshots, loads and overflow."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dfpipe.report import figures, readers
+from dfpipe.report.html import Figure, Section, Table, absent, slug
+from dfpipe.report.sections.common import label_of, seconds, series_vars
+from dfpipe.report.study import Study
+
+FACTORS = ("tau_B", "eta_B", "slope_deg", "water_level")  # global attributes of a case
+SCALARS = ("inflow_volume", "overflow_volume", "overflow_volume_debris", "overflow_volume_water",
+           "capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load")
+SNAPSHOT_DIM = "snapshot"
+
+
+def build(study: Study, scene: str) -> Section:
+    key, title = f"{slug(scene)}-reservoir", "Reservoir cases"
+    cases = study.reservoir_cases(scene)
+    if not cases:
+        return absent(key, title, f"no case files in {study.scene_dir(scene) / 'reservoir'}")
+    section = Section(key=key, title=title)
+    rows, loaded = [], []
+    for path in cases:
+        ds = readers.dataset(study.use(path))
+        for name in SCALARS:
+            if name in ds.variables:
+                readers.variable(ds, name, path, ())
+        loaded.append((path, ds))
+        rows.append([path.stem] + [ds.attrs.get(f, np.nan) for f in FACTORS]
+                    + [float(ds[n].values) if n in ds.variables else np.nan for n in SCALARS])
+    section.tables.append(Table(f"{len(cases)} reservoir cases (per unit width; factors from the case attributes)",
+                                ["case", "τ_B (Pa)", "η_B (Pa s)", "slope (°)", "water level (m)",
+                                 "inflow V (m2)", "overflow V (m2)", "overflow V debris (m2)",
+                                 "overflow V water (m2)", "C_cap", "C_cap debris", "peak H load (N/m)",
+                                 "peak V load (N/m)"], rows))
+    summary = capture_scatter(scene, rows)
+    if summary:
+        section.figures.append(summary)
+    for path, ds in loaded:
+        section.children.append(case_section(scene, path, ds))
+    return section
+
+
+def capture_scatter(scene, rows) -> Figure | None:
+    level = np.array([r[4] for r in rows], dtype=float)
+    cap = np.array([r[9] for r in rows], dtype=float)
+    cap_df = np.array([r[10] for r in rows], dtype=float)
+    tau = np.array([r[1] for r in rows], dtype=float)
+    if not np.isfinite(level).any() or not (np.isfinite(cap).any() or np.isfinite(cap_df).any()):
+        return None
+    colour = np.log10(tau) if np.all(np.isfinite(tau) & (tau > 0)) else None
+    png = figures.scatter(level, [("all material C_cap", cap), ("debris C_cap^df", cap_df)], "water level h (m)",
+                          "capture rate (1)", f"{scene}: simulated capture rate per case", colour, "log10 τ_B (Pa)")
+    return Figure(f"{slug(scene)}_reservoir_capture.png", png,
+                  f"{scene}: capture rate C_cap = 1 − V_ov/V_in of each reservoir case against the water level.")
+
+
+def case_section(scene, path, ds) -> Section:
+    key = f"{slug(scene)}-reservoir-{slug(path.stem)}"
+    factors = ", ".join(f"{f} = {ds.attrs[f]:.4g}" for f in FACTORS if isinstance(ds.attrs.get(f), (int, float)))
+    section = Section(key=key, title=f"Case {path.stem}", level=4, notes=[factors] if factors else [])
+    snap = snapshot_figure(scene, path, ds)
+    if snap:
+        section.figures.append(snap)
+    else:
+        for png_path in sorted(path.parent.glob(f"{path.stem}*.png")):
+            section.figures.append(Figure(f"{slug(scene)}_{png_path.name}", readers.png(png_path),
+                                          f"{path.stem}: {png_path.stem} (reservoir stage figure)"))
+    if "time" in ds.coords:
+        names = series_vars(ds)
+        loads = [n for n in names if "load" in n]
+        flows = [n for n in names if "overflow" in n or "discharge" in n]
+        panels = [(label_of(ds[n], n), [("", readers.finite_or_error(ds[n].values, path, n))]) for n in loads + flows]
+        if panels:
+            png = figures.panels(seconds(ds["time"].values), panels, f"{scene} {path.stem}: loads and overflow")
+            section.figures.append(Figure(f"{slug(scene)}_{slug(path.stem)}_series.png", png,
+                                          f"{path.stem}: dam loads and overflow against time ({', '.join(loads + flows)})."))
+    if not section.figures:
+        section.notes.append("No snapshots or time series in this case file.")
+    return section
+
+
+def snapshot_figure(scene, path, ds) -> Figure | None:
+    """Particle positions at snapshot times: variables on (snapshot, particle)."""
+    names = {n for n, v in ds.data_vars.items() if SNAPSHOT_DIM in v.dims}
+    px = next((n for n in ("snapshot_x", "particle_x") if n in names), None)
+    pz = next((n for n in ("snapshot_z", "snapshot_y", "particle_z", "particle_y") if n in names), None)
+    if not (px and pz):
+        return None
+    kind_name = next((n for n in ("snapshot_kind", "snapshot_phase", "particle_kind", "particle_phase") if n in names), None)
+    times = seconds(ds[SNAPSHOT_DIM].values) if SNAPSHOT_DIM in ds.coords else np.arange(ds.sizes[SNAPSHOT_DIM])
+    x, z = ds[px].values, ds[pz].values
+    kind = ds[kind_name].values if kind_name else np.ones_like(x)
+    if kind.ndim == 1:
+        kind = np.broadcast_to(kind, x.shape)
+    picks = np.unique(np.linspace(0, len(times) - 1, min(len(times), 6)).round().astype(int))
+    shots = []
+    for i in picks:
+        ok = np.isfinite(x[i]) & np.isfinite(z[i])
+        shots.append((f"t = {times[i]:.3g} s", x[i][ok], z[i][ok], kind[i][ok]))
+    png = figures.particles(shots, f"{scene} {path.stem}: particle snapshots")
+    return Figure(f"{slug(scene)}_{slug(path.stem)}_snapshots.png", png,
+                  f"{path.stem}: particle positions at snapshot times (water blue, debris brown, walls grey).")

@@ -1,0 +1,123 @@
+"""Runout sections: peak maps over the hillshade, volumes against time, gauge hydrographs."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dfpipe.errors import InputError
+from dfpipe.report import figures, readers
+from dfpipe.report.html import Figure, Section, Table, absent, slug
+from dfpipe.report.sections.common import label_of, scalar_rows, seconds, series_vars
+from dfpipe.report.sections.terrain import Grid, coords
+from dfpipe.report.study import Study
+
+MAPS = (  # variable, title, colour map
+    ("peak_flow_thickness", "peak flow thickness", "viridis"),
+    ("peak_speed", "peak speed", "plasma"),
+    ("erosion_depth", "erosion depth", "copper_r"),
+)
+VOLUMES = ("flow_volume", "eroded_volume", "outflow_volume")
+GAUGE_SERIES = ("gauge_discharge", "gauge_thickness", "gauge_speed")
+
+
+def build(study: Study, scene: str, grid: Grid | None) -> list[Section]:
+    path = study.runout(scene)
+    s = slug(scene)
+    titles = [(f"{s}-runout-maps", "Runout: peak maps"), (f"{s}-runout-volumes", "Runout: volumes against time"),
+              (f"{s}-gauges", "Gauge hydrographs")]
+    if not path.is_file():
+        return [absent(k, t, f"{path} not found") for k, t in titles]
+    ds = readers.dataset(study.use(path))
+    return [maps(ds, path, scene, grid, *titles[0]), volumes(ds, path, scene, *titles[1]),
+            gauges(ds, path, scene, *titles[2])]
+
+
+def map_grid(ds, path, grid: Grid | None, shape) -> Grid:
+    """The runout grid with the terrain hillshade when both grids agree, else a flat shade."""
+    if "x" in ds.coords and "y" in ds.coords:
+        x, y = coords(ds, path)
+    elif grid is not None:
+        x, y = grid.x, grid.y
+    else:
+        raise InputError("coordinates x, y missing and no terrain.nc to take them from", file=str(path), key="x")
+    if grid is not None and grid.shade.shape == shape and np.allclose(grid.x, x) and np.allclose(grid.y, y):
+        return Grid(x, y, grid.shade)
+    return Grid(x, y, np.full(shape, 0.8))
+
+
+def maps(ds, path, scene, grid, key, title) -> Section:
+    present = [m for m in MAPS if m[0] in ds.variables]
+    if not present:
+        return absent(key, title, f"no peak maps in {path}")
+    section = Section(key=key, title=title)
+    for name, what, cmap in present:
+        var = readers.variable(ds, name, path, ("y", "x"))
+        values = readers.finite_or_error(var.values, path, name)
+        g = map_grid(ds, path, grid, values.shape)
+        png = figures.field_map(g.x, g.y, g.shade, values, label_of(var, what), f"{scene}: {what}", cmap)
+        section.figures.append(Figure(f"{slug(scene)}_{name}.png", png,
+                                      f"{scene}: {what} ({name} in runout.nc) over the terrain hillshade; "
+                                      "cells where it is zero are not coloured."))
+    for name, what, _ in MAPS:
+        if name not in ds.variables:
+            section.notes.append(f"No {name} in runout.nc" + (" (the scene has no erodible bed)."
+                                                               if name == "erosion_depth" else "."))
+    rows = []
+    for name, what, _ in present:
+        v = ds[name].values
+        rows.append([name, float(np.nanmax(v)), ds[name].attrs.get("units", ""),
+                     int(np.count_nonzero(np.nan_to_num(v) > 0))])
+    section.tables.append(Table("Peak values", ["map", "maximum", "unit", "cells > 0"], rows))
+    return section
+
+
+def volumes(ds, path, scene, key, title) -> Section:
+    names = [n for n in VOLUMES if n in ds.variables]
+    names += [n for n in series_vars(ds) if n.endswith("_volume") and n not in names]
+    if not names or "time" not in ds.coords:
+        return absent(key, title, f"no volume time series in {path}")
+    t = seconds(ds["time"].values)
+    series = []
+    for n in names:
+        series.append((n, readers.finite_or_error(readers.variable(ds, n, path, ("time",)).values, path, n)))
+    unit = ds[names[0]].attrs.get("units", "m3")
+    png = figures.time_series(t, series, f"volume ({unit})", f"{scene}: flow, eroded and outflow volume")
+    fig = Figure(f"{slug(scene)}_volumes.png", png,
+                 f"{scene}: volume against time ({', '.join(names)} in runout.nc).")
+    rows = [[n, v[0], v[-1], float(np.max(v)), ds[n].attrs.get("units", "")] for n, v in series]
+    tables = [Table("Volumes", ["series", "at start", "at end", "maximum", "unit"], rows)]
+    scalars = scalar_rows(ds)
+    if scalars:
+        tables.append(Table("Run summary (scalars in runout.nc)", ["variable", "value", "unit", "meaning"], scalars))
+    return Section(key=key, title=title, figures=[fig], tables=tables)
+
+
+def gauges(ds, path, scene, key, title) -> Section:
+    if "gauge_discharge" not in ds.variables:
+        return absent(key, title, f"no gauge series in {path} (the scene has no gauges)")
+    t = seconds(ds["time"].values)
+    names = [str(g) for g in ds["gauge"].values] if "gauge" in ds.coords else []
+    data = {}
+    for n in GAUGE_SERIES:
+        if n in ds.variables:
+            data[n] = readers.finite_or_error(readers.variable(ds, n, path, ("gauge", "time")).values, path, n)
+    if not names:
+        names = [f"gauge {i + 1}" for i in range(data["gauge_discharge"].shape[0])]
+    panels = [(label_of(ds[n], n.replace("gauge_", "")), [(g, v[i]) for i, g in enumerate(names)])
+              for n, v in data.items()]
+    png = figures.panels(t, panels, f"{scene}: gauge hydrographs")
+    fig = Figure(f"{slug(scene)}_gauges.png", png,
+                 f"{scene}: discharge, flow thickness and speed at each gauge line against time.")
+    q = data["gauge_discharge"]
+    width = ds["gauge_width"].values if "gauge_width" in ds.variables else np.full(len(names), np.nan)
+    rows = []
+    for i, g in enumerate(names):
+        i_peak = int(np.argmax(q[i]))
+        row = [g, float(q[i, i_peak]), float(t[i_peak]), float(np.trapezoid(q[i], t))]
+        for n in ("gauge_thickness", "gauge_speed"):
+            row.append(float(np.max(data[n][i])) if n in data else np.nan)
+        rows.append(row + [float(width[i])])
+    table = Table("Gauge summary (passed volume = ∫Q dt, trapezoidal)",
+                  ["gauge", "peak discharge (m3/s)", "time of peak (s)", "passed volume (m3)",
+                   "peak thickness (m)", "peak speed (m/s)", "width (m)"], rows)
+    return Section(key=key, title=title, figures=[fig], tables=[table])

@@ -1,0 +1,97 @@
+"""The study the report describes: config files, scenes and where their outputs are.
+
+File names of the stage outputs live here, in one place (see docs/interfaces.md).
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass, field
+from pathlib import Path
+
+from dfpipe.errors import InputError
+
+
+def merge(base: dict, update: dict) -> dict:
+    """Deep merge as Snakemake merges ``--configfile`` files onto the workflow config."""
+    out = copy.deepcopy(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+@dataclass
+class Study:
+    config_files: list[Path]
+    config: dict
+    results: Path
+    used: list[Path] = field(default_factory=list)  # every input file read, for provenance
+
+    @property
+    def title(self) -> str:
+        return str(self.config.get("study", "study"))
+
+    @property
+    def scenes(self) -> list[str]:
+        return list(self.config["scenes"])
+
+    @property
+    def benchmarks_dir(self) -> Path:
+        return Path(self.config.get("report", {}).get("benchmarks_dir", "benchmarks/results"))
+
+    def scene_file(self, scene: str) -> Path:
+        return Path(self.config.get("scene_dir", "config/scenes")) / f"{scene}.yaml"
+
+    def scene_dir(self, scene: str) -> Path:
+        return self.results / scene
+
+    def terrain(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "terrain.nc"
+
+    def runout(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "runout.nc"
+
+    def reservoir_cases(self, scene: str) -> list[Path]:
+        return sorted((self.scene_dir(scene) / "reservoir").glob("*.nc"))
+
+    def surfaces(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "surfaces.json"
+
+    def capture(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "capture.nc"
+
+    def capture_summary(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "capture.yaml"
+
+    @property
+    def rheology_dir(self) -> Path:
+        return self.results / "rheology"
+
+    def use(self, path: Path) -> Path:
+        """Record that ``path`` is an input of the report (hashed in the provenance table)."""
+        path = Path(path)
+        if path not in self.used:
+            self.used.append(path)
+        return path
+
+
+def load(config_files: list[str | Path], results: str | Path) -> Study:
+    """Read and validate the study config (later files override earlier ones, as in Snakemake)."""
+    from dfpipe.scene import read_yaml, validate
+
+    if not config_files:
+        raise InputError("no study config given (--config)")
+    merged: dict = {}
+    for f in config_files:
+        data = read_yaml(f)
+        if not isinstance(data, dict):
+            raise InputError("the study config must be a YAML mapping", file=str(f))
+        merged = merge(merged, data)
+    config = validate(merged, "config.schema.yaml", config_files[-1])
+    study = Study(config_files=[Path(f) for f in config_files], config=config, results=Path(results))
+    for f in study.config_files:
+        study.use(f)
+    return study
