@@ -134,7 +134,7 @@ def _model_record(model: str, terms, log_factors, fit: dict) -> dict:
     }
 
 
-def _choose(models: dict, order: list[str]) -> tuple[str, str]:
+def _choose(models: dict, order: list[str], dropped: dict) -> tuple[str, str]:
     scored = [m for m in order if m in models and models[m]["q2"] is not None]
     if scored:
         best = max(scored, key=lambda m: (round(models[m]["q2"], 12), -models[m]["p"], -order.index(m)))
@@ -142,7 +142,8 @@ def _choose(models: dict, order: list[str]) -> tuple[str, str]:
                       "never decreases when terms are added; ties go to the model with fewer terms")
     fitted = [m for m in order if m in models]
     if not fitted:
-        raise ValueError("no candidate model could be fitted")
+        why = "; ".join(f"{m}: {r}" for m, r in dropped.items())
+        raise ValueError(f"no candidate model could be fitted ({why})")
     best = min(fitted, key=lambda m: (models[m]["p"], order.index(m)))
     return best, "Q2 undefined for every model (constant response or exact fits): the smallest model is used"
 
@@ -164,7 +165,7 @@ def fit_response(cases: dict[str, np.ndarray], y: np.ndarray, models: list[str])
             dropped[model] = str(exc)
             continue
         records[model] = _model_record(model, terms, logs, fit)
-    chosen, reason = _choose(records, list(models))
+    chosen, reason = _choose(records, list(models), dropped)
     return {"models": records, "dropped": dropped, "chosen": chosen, "selection": reason,
             "observed": [float(v) for v in y]}
 

@@ -1,0 +1,118 @@
+"""The surrogate CLI on synthetic reservoir case files (format of docs/interfaces.md)."""
+
+import itertools
+import json
+
+import numpy as np
+import pandas as pd
+import pytest
+import xarray as xr
+import yaml
+
+from dfpipe.cli import main
+
+STUDY = {
+    "scenes": ["lab"],
+    "capture": {
+        "scene": "lab",
+        "design": {"type": "full_factorial",
+                   "factors": {"tau_B": [3, 60], "eta_B": [0.01, 0.3], "slope_deg": [10], "water_level": [0.11, 0.25]}},
+        "models": ["linear", "log"],
+        "montecarlo": {"samples": 4096, "distributions": {"tau_B": {"type": "loguniform", "low": 3, "high": 60}}},
+    },
+}
+
+
+def q_all(tau, eta, h):
+    return 0.05 - 0.0004 * tau - 0.01 * eta + 0.2 * h  # m2; rises with the water level
+
+
+def write_case(path, tau, eta, theta, h, drop=None):
+    ds = xr.Dataset({"overflow_volume": ((), q_all(tau, eta, h)), "overflow_volume_debris": ((), 0.3 * q_all(tau, eta, h)),
+                     "inflow_volume": ((), 0.2)},
+                    attrs={"tau_B": tau, "eta_B": eta, "slope_deg": theta, "water_level": h})
+    if drop:
+        ds = ds.drop_vars(drop)
+    ds.to_netcdf(path)
+
+
+@pytest.fixture
+def study(tmp_path):
+    cfg = tmp_path / "study.yaml"
+    cfg.write_text(yaml.safe_dump(STUDY))
+    cases = []
+    for tau, eta, h in itertools.product([3, 60], [0.01, 0.3], [0.11, 0.25]):
+        p = tmp_path / f"tauB{tau:g}_etaB{eta:g}_theta10_h{h:g}.nc"
+        write_case(p, tau, eta, 10.0, h)
+        cases.append(str(p))
+    return tmp_path, str(cfg), cases
+
+
+def test_design_fit_capture_chain(study):
+    tmp, cfg, cases = study
+    assert main(["surrogate", "design", "--config", cfg, "-o", str(tmp / "design.csv")]) == 0
+    design = pd.read_csv(tmp / "design.csv")
+    assert len(design) == 8 and sorted(design["case"]) == sorted(p.split("/")[-1][:-3] for p in cases)
+
+    assert main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json"),
+                 "--plots", str(tmp / "plots")]) == 0
+    s = json.loads((tmp / "surfaces.json").read_text())
+    lin = s["responses"]["overflow_volume"]["models"]["linear"]
+    beta = dict(zip(lin["labels"], lin["coefficients"]))
+    assert beta == pytest.approx({"1": 0.05, "tau_B": -0.0004, "eta_B": -0.01, "water_level": 0.2})
+    assert s["design_box"]["slope_deg"] == [10.0, 10.0] and s["inflow_volume"]["mean"] == pytest.approx(0.2)
+
+    out = tmp / "capture.nc"
+    assert main(["surrogate", "capture", str(tmp / "surfaces.json"), "--config", cfg, "-o", str(out),
+                 "--plots", str(tmp / "plots"), "--summary", str(tmp / "capture.yaml")]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds.sizes["sample"] == 4096 and list(ds["water_level"].values) == [0.11, 0.25]
+        c = ds["capture_rate_debris"].values
+        assert np.allclose(c, 1 - 0.3 * np.maximum(q_all(ds["tau_B"].values, ds["eta_B"].values,
+                                                         ds["water_level"].values[:, None]), 0) / 0.2, atol=1e-6)
+        assert ds["capture_rate_debris_mean"].values[0] > ds["capture_rate_debris_mean"].values[1]
+    summary = yaml.safe_load((tmp / "capture.yaml").read_text())
+    assert summary["finding"]["capture_rate_debris"]["verdict"] == "holds"
+    assert summary["meta"]["cases_check"]["higher_at_lower_level"] == 4
+    assert {p.name for p in (tmp / "plots").iterdir()} == {
+        "surface_overflow_volume.png", "surface_overflow_volume_debris.png", "capture_rate.png",
+        "capture_rate_debris.png"}
+
+
+def test_capture_from_rheology_parameters(study, tmp_path):
+    tmp, cfg, cases = study
+    main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    cv = np.linspace(0.2, 0.4, 400)
+    xr.Dataset({"C_v": ("sample", cv), "tau_y": ("sample", 3 * np.exp(14 * (cv - 0.2))),
+                "eta_B": ("sample", 0.01 * np.exp(17 * (cv - 0.2)))}).to_netcdf(tmp / "parameters.nc")
+    assert main(["surrogate", "capture", str(tmp / "surfaces.json"), "--parameters", str(tmp / "parameters.nc"),
+                 "--config", cfg, "-o", str(tmp / "capture.nc")]) == 0
+    with xr.open_dataset(tmp / "capture.nc") as ds:
+        assert ds["tau_B"].min() >= 3 and ds["eta_B"].max() <= 0.3
+        assert "parameters.nc" in ds.attrs["source"]
+
+
+def test_bad_case_file_names_file_and_key_and_writes_nothing(study, capsys):
+    tmp, cfg, cases = study
+    write_case(cases[0], 3, 0.01, 10.0, 0.11, drop="overflow_volume_debris")
+    assert main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")]) == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and cases[0] in err[0] and "overflow_volume_debris" in err[0]
+    assert not (tmp / "surfaces.json").exists()
+
+
+def test_missing_capture_block_and_extrapolation_are_refused(study, capsys):
+    tmp, cfg, cases = study
+    bare = tmp / "bare.yaml"
+    bare.write_text(yaml.safe_dump({"scenes": ["lab"]}))
+    assert main(["surrogate", "design", "--config", str(bare), "-o", str(tmp / "d.csv")]) == 2
+    assert "capture" in capsys.readouterr().err
+    main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    wide = yaml.safe_load(open(cfg))
+    wide["capture"]["montecarlo"]["water_levels"] = [0.11, 0.4]
+    (tmp / "wide.yaml").write_text(yaml.safe_dump(wide))
+    assert main(["surrogate", "capture", str(tmp / "surfaces.json"), "--config", str(tmp / "wide.yaml"),
+                 "-o", str(tmp / "capture.nc")]) == 2
+    err = capsys.readouterr().err
+    assert "wide.yaml: capture.montecarlo.water_levels" in err and "outside the design box" in err
+    assert not (tmp / "capture.nc").exists()
