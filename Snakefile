@@ -3,7 +3,11 @@
 from pathlib import Path
 
 
-configfile: "config/config.yaml"
+# `--configfile other.yaml` replaces the default study instead of merging into it.
+if not workflow.overwrite_configfiles:
+
+    configfile: "config/config.yaml"
+
 
 
 include: "workflow/rules/common.smk"
