@@ -51,6 +51,15 @@ def extent_of(x: np.ndarray, y: np.ndarray) -> list[float]:
     return [float(x.min()) - dx / 2, float(x.max()) + dx / 2, float(y.min()) - dy / 2, float(y.max()) + dy / 2]
 
 
+def contours(ax, x, y, elevation, labels: bool) -> None:
+    """Thin elevation contour lines (about ten levels) so the hillshade reads as relief."""
+    if elevation is None or not np.isfinite(elevation).any() or np.nanmax(elevation) == np.nanmin(elevation):
+        return
+    cs = ax.contour(x, y, elevation, levels=10, colors="k", linewidths=0.4, alpha=0.6)
+    if labels:
+        ax.clabel(cs, fontsize=6, fmt="%.0f m" if np.nanmax(elevation) - np.nanmin(elevation) > 20 else "%.3g m")
+
+
 def _map_axes(x, y, shade, title):
     ny, nx = shade.shape
     width = 7.0
@@ -67,9 +76,10 @@ def _map_axes(x, y, shade, title):
 
 
 def terrain_map(x, y, shade, overlays: list[tuple[str, np.ndarray, str]], title: str,
-                lines: list[tuple[str, np.ndarray]] | None = None) -> bytes:
-    """Hillshade with boolean overlays ``(label, mask, colour)`` and gauge masks as lines."""
+                lines: list[tuple[str, np.ndarray]] | None = None, elevation: np.ndarray | None = None) -> bytes:
+    """Hillshade and contours with boolean overlays ``(label, mask, colour)`` and gauge masks as lines."""
     fig, ax, ext = _map_axes(x, y, shade, title)
+    contours(ax, x, y, elevation, labels=True)
     handles = []
     for label, mask, colour in overlays:
         if not np.any(mask):
@@ -88,9 +98,11 @@ def terrain_map(x, y, shade, overlays: list[tuple[str, np.ndarray, str]], title:
     return png_bytes(fig)
 
 
-def field_map(x, y, shade, values: np.ndarray, label: str, title: str, cmap: str = "viridis") -> bytes:
+def field_map(x, y, shade, values: np.ndarray, label: str, title: str, cmap: str = "viridis",
+              elevation: np.ndarray | None = None) -> bytes:
     """A non-negative field over the hillshade; cells where it is zero stay uncoloured."""
     fig, ax, ext = _map_axes(x, y, shade, title)
+    contours(ax, x, y, elevation, labels=False)
     shown = np.ma.masked_where(~(np.isfinite(values) & (values > 0)), values)
     if shown.count():
         im = ax.imshow(shown, cmap=cmap, extent=ext, origin="upper", interpolation="nearest", alpha=0.85)

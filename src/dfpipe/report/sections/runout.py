@@ -41,7 +41,7 @@ def map_grid(ds, path, grid: Grid | None, shape) -> Grid:
     else:
         raise InputError("coordinates x, y missing and no terrain.nc to take them from", file=str(path), key="x")
     if grid is not None and grid.shade.shape == shape and np.allclose(grid.x, x) and np.allclose(grid.y, y):
-        return Grid(x, y, grid.shade)
+        return grid
     return Grid(x, y, np.full(shape, 0.8))
 
 
@@ -54,7 +54,7 @@ def maps(ds, path, scene, grid, key, title) -> Section:
         var = readers.variable(ds, name, path, ("y", "x"))
         values = readers.finite_or_error(var.values, path, name)
         g = map_grid(ds, path, grid, values.shape)
-        png = figures.field_map(g.x, g.y, g.shade, values, label_of(var, what), f"{scene}: {what}", cmap)
+        png = figures.field_map(g.x, g.y, g.shade, values, label_of(var, what), f"{scene}: {what}", cmap, g.elevation)
         section.figures.append(Figure(f"{slug(scene)}_{name}.png", png,
                                       f"{scene}: {what} ({name} in runout.nc) over the terrain hillshade; "
                                       "cells where it is zero are not coloured."))

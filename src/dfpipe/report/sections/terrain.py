@@ -19,6 +19,7 @@ class Grid:
     x: np.ndarray
     y: np.ndarray
     shade: np.ndarray
+    elevation: np.ndarray | None = None
 
 
 def coords(ds, path) -> tuple[np.ndarray, np.ndarray]:
@@ -48,7 +49,7 @@ def build(study: Study, scene: str) -> tuple[Section, Grid | None]:
     elevation = readers.finite_or_error(readers.variable(ds, "elevation", path, ("y", "x")).values, path, "elevation")
     x, y = coords(ds, path)
     dx, dy = spacing(x, y, float(ds.attrs.get("cell_size", 1.0)))
-    grid = Grid(x, y, figures.hillshade(elevation, dx, dy))
+    grid = Grid(x, y, figures.hillshade(elevation, dx, dy), elevation)
 
     def mask(name):
         if name not in ds.variables:
@@ -69,9 +70,9 @@ def build(study: Study, scene: str) -> tuple[Section, Grid | None]:
             overlays.append((label, m, colour))
     gauges = mask("gauge_mask")
     lines = [("gauge lines", gauges)] if gauges is not None else []
-    png = figures.terrain_map(x, y, grid.shade, overlays, f"{scene}: terrain", lines)
+    png = figures.terrain_map(x, y, grid.shade, overlays, f"{scene}: terrain", lines, elevation)
     fig = Figure(f"{slug(scene)}_terrain.png", png,
-                 f"{scene}: hillshade of the elevation (light from the north-west) with the release area (red), "
+                 f"{scene}: hillshade of the elevation (light from the north-west) and contours, with the release area (red), "
                  "erodible bed (orange), reservoir footprint (blue) and gauge lines (black).")
     return Section(key=key, title=title, notes=notes, figures=[fig],
                    tables=[summary_table(ds, elevation, dx, dy, release, erodible)]), grid

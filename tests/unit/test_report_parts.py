@@ -1,0 +1,61 @@
+"""Parts of the report against independent references: hillshade of a plane, HTML escaping, column recognition."""
+
+from __future__ import annotations
+
+import numpy as np
+import pandas as pd
+import pytest
+
+from dfpipe.report import figures, html
+from dfpipe.report.sections.benchmarks import columns
+from dfpipe.report.study import merge
+
+
+@pytest.mark.parametrize("azimuth", [0.0, 135.0, 315.0])
+def test_hillshade_of_a_plane_is_cosine_of_light_angle(azimuth):
+    # plane falling to the east with gradient g: upward normal (g, 0, 1)/sqrt(1+g^2)
+    g, dx, alt = 0.4, 2.0, 45.0
+    x = dx * np.arange(30)
+    z = np.tile(-g * x, (20, 1))
+    shade = figures.hillshade(z, dx, dx, azimuth_deg=azimuth, altitude_deg=alt)
+    a, h = np.radians(azimuth), np.radians(alt)
+    light = np.array([np.sin(a) * np.cos(h), np.cos(a) * np.cos(h), np.sin(h)])
+    expected = max(0.0, float(np.array([g, 0.0, 1.0]) @ light / np.sqrt(1 + g * g)))
+    np.testing.assert_allclose(shade, expected, atol=1e-12)
+
+
+def test_hillshade_orientation_rows_run_north_to_south():
+    # z rises to the north (row 0 is north): the slope faces south, away from a north-west light
+    dz = 0.5
+    z = np.tile((dz * np.arange(20)[::-1])[:, None], (1, 10))
+    shade_south_facing = figures.hillshade(z, 1.0, 1.0)[5, 5]
+    shade_north_facing = figures.hillshade(z[::-1], 1.0, 1.0)[5, 5]
+    assert shade_north_facing > shade_south_facing
+
+
+def test_html_escapes_text_and_formats_numbers():
+    t = html.Table("a <b>", ["x&y"], [[1.234567], [np.nan], ["<script>"], [1.5e-7]])
+    out = html.table_html(t)
+    assert "&lt;b&gt;" in out and "x&amp;y" in out and "&lt;script&gt;" in out
+    assert "<td>1.235</td>" in out and "<td>NaN</td>" in out and "<td>1.500e-07</td>" in out
+
+
+def test_absent_section_is_marked_and_listed_in_contents():
+    page = html.render("T", [html.Section("s", "Scene", level=2, children=[html.absent("s-x", "X", "no x.nc")])])
+    assert 'class="absent"' in page and "Not part of this study: no x.nc" in page
+    assert '<a href="#s-x">X</a> (not part of this study)' in page
+
+
+def test_benchmark_columns_are_recognised_by_name():
+    df = pd.DataFrame({"case": ["a"], "cells": [10], "wall_time_s": [1.0], "l2_error": [0.1], "rel_err_mass": [0.0]})
+    errors, time_col, case = columns(df)
+    assert time_col == "wall_time_s" and errors == ["l2_error", "rel_err_mass"] and case == "case"
+    errors, time_col, case = columns(pd.DataFrame({"scheme": ["x"], "runtime": [2.0], "max_error": [1.0]}))
+    assert (errors, time_col, case) == (["max_error"], "runtime", "scheme")
+
+
+def test_config_merge_is_deep_and_later_wins():
+    base = {"scenes": ["a"], "report": {"enabled": True, "benchmarks_dir": "b"}}
+    out = merge(base, {"report": {"enabled": False}, "scenes": ["c"]})
+    assert out == {"scenes": ["c"], "report": {"enabled": False, "benchmarks_dir": "b"}}
+    assert base["report"]["enabled"] is True

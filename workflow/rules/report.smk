@@ -1,0 +1,47 @@
+# The study report: one self-contained HTML page built from every other stage's outputs.
+# report.smk is included before reservoir.smk and rheology.smk (alphabetical order), so the
+# inputs are an input *function*: it runs after every .smk file has been included.
+
+
+report: "../report/workflow.rst"
+
+
+REPORT_HTML = "results/report.html"
+REPORT_FIGURES = "results/report_figures"
+
+
+def _study_config_files():
+    """The config files in Snakemake's merge order: the Snakefile's, then --configfile ones (later wins)."""
+    cli = [str(f) for f in workflow.overwrite_configfiles or []]
+    own = [str(f) for f in workflow.configfiles if str(f) not in cli]
+    return own + cli
+
+
+def report_inputs(wildcards):
+    """Every other stage's targets (<stage>_targets() of each included .smk), plus the scene files."""
+    targets = []
+    for name, fn in sorted(globals().items()):
+        if name.endswith("_targets") and callable(fn) and name not in ("report_targets", "all_targets"):
+            targets += list(fn())
+    return targets + list(SCENE_FILES.values()) + _study_config_files()
+
+
+rule report:
+    input:
+        report_inputs,
+    output:
+        html=report(REPORT_HTML, caption="../report/report.rst", category="Study report"),
+        figures=directory(REPORT_FIGURES),
+    log:
+        "logs/report.log",
+    threads: 1
+    params:
+        py=PY,
+        config=lambda wildcards: " ".join(f"--config {f}" for f in _study_config_files()),
+    shell:
+        "{params.py} -m dfpipe report {params.config} --results results -o {output.html}"
+        " --figures {output.figures} > {log} 2>&1"
+
+
+def report_targets():
+    return [REPORT_HTML] if config.get("report", {}).get("enabled", True) else []
