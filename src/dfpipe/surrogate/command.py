@@ -5,6 +5,10 @@ from __future__ import annotations
 import argparse
 
 
+CONFIG_HELP = ("study config with a capture block; repeat to merge several (later files win, "
+               "as Snakemake merges --configfile)")
+
+
 def add_parser(subparsers) -> None:
     from dfpipe.cli import add_common
 
@@ -15,14 +19,14 @@ def add_parser(subparsers) -> None:
     sub = p.add_subparsers(dest="action", metavar="ACTION", required=True)
 
     d = sub.add_parser("design", help="write the design table (one row per reservoir case)")
-    d.add_argument("--config", required=True, help="study config with a capture block")
+    d.add_argument("--config", required=True, action="append", metavar="STUDY.yaml", help=CONFIG_HELP)
     d.add_argument("-o", "--output", required=True, help="design CSV (tau_B Pa, eta_B Pa s, slope_deg, water_level m, case)")
     add_common(d)
     d.set_defaults(func=run)
 
     f = sub.add_parser("fit", help="fit response surfaces of the overflow volumes to reservoir case files")
     f.add_argument("cases", nargs="+", metavar="CASE", help="reservoir case netCDF files (dfpipe reservoir output)")
-    f.add_argument("--config", required=True, help="study config with a capture block")
+    f.add_argument("--config", required=True, action="append", metavar="STUDY.yaml", help=CONFIG_HELP)
     f.add_argument("-o", "--output", required=True, help="surfaces JSON")
     f.add_argument("--plots", default=None, help="folder for parity / residual PNGs")
     add_common(f)
@@ -32,7 +36,7 @@ def add_parser(subparsers) -> None:
     c.add_argument("surfaces", help="surfaces JSON from 'dfpipe surrogate fit'")
     c.add_argument("--parameters", default=None,
                    help="rheology parameters.nc (joint samples of C_v, tau_y, eta_B); default the config's distributions")
-    c.add_argument("--config", required=True, help="study config with a capture block")
+    c.add_argument("--config", required=True, action="append", metavar="STUDY.yaml", help=CONFIG_HELP)
     c.add_argument("-o", "--output", required=True, help="capture netCDF")
     c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
     c.add_argument("--summary", default=None, help="YAML summary (statistics per water level, finding check)")
@@ -40,19 +44,36 @@ def add_parser(subparsers) -> None:
     c.set_defaults(func=run)
 
 
-def _capture_config(path: str) -> dict:
-    from dfpipe.errors import InputError
-    from dfpipe.scene import load_study, validate
+def _merge(base: dict, update: dict) -> dict:
+    """Deep merge, later wins: how Snakemake merges --configfile files onto the workflow config."""
+    out = dict(base)
+    for key, value in update.items():
+        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
+    return out
 
-    study = load_study(path)
+
+def _capture_config(paths: list[str]) -> tuple[dict, str]:
+    """The validated capture block of the merged study config, and the file that gave it."""
+    from dfpipe.errors import InputError
+    from dfpipe.scene import read_yaml, validate
+
+    merged, source = {}, paths[-1]
+    for path in paths:
+        data = read_yaml(path)
+        if not isinstance(data, dict):
+            raise InputError("the study config must be a YAML mapping", file=path)
+        if "capture" in data:
+            source = path
+        merged = _merge(merged, data)
+    study = validate(merged, "config.schema.yaml", source)
     if not study.get("capture"):
-        raise InputError("the study config has no capture block", file=path, key="capture")
+        raise InputError("the study config has no capture block", file=source, key="capture")
     # validate the block again on its own: defaults are not filled through the study schema's $ref
-    return validate(study["capture"], "capture.schema.yaml", path)
+    return validate(study["capture"], "capture.schema.yaml", source), source
 
 
 def run(args: argparse.Namespace) -> int:
-    cfg = _capture_config(args.config)
+    cfg, args.config = _capture_config(args.config)
     if args.action == "design":
         return _design(args, cfg)
     if args.action == "fit":

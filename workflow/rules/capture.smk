@@ -1,0 +1,98 @@
+# Design of experiments -> reservoir cases -> response surfaces -> Monte Carlo capture rates.
+# Only when the study config has a capture block (docs/capture.md). Each design point is one
+# reservoir job (rule of reservoir.smk, output results/{scene}/reservoir/<case>.nc), so adding
+# a point to the design runs only that point; the fit and the Monte Carlo then rerun.
+import json
+
+from dfpipe.scene import validate as _validate_block
+from dfpipe.surrogate.design import design_table
+from dfpipe.surrogate.naming import case_name
+
+CAPTURE = _validate_block(config["capture"], "capture.schema.yaml", "config: capture") if config.get("capture") else None
+if CAPTURE:
+    if CAPTURE["scene"] not in SCENES:
+        raise ValueError(f"config: capture.scene: '{CAPTURE['scene']}' is not one of the study's scenes {list(SCENES)}")
+    if not SCENES[CAPTURE["scene"]].get("reservoir"):
+        raise ValueError(f"config: capture.scene: scene '{CAPTURE['scene']}' has no reservoir block")
+    CAPTURE_DESIGN = design_table(CAPTURE, file="config")
+    CAPTURE_CASES = [case_name(*row) for row in CAPTURE_DESIGN.to_numpy()]
+    CAPTURE_PLOTS = "results/{scene}/surrogate"
+
+
+def _capture_config_files():
+    """Config files in Snakemake's merge order (the Snakefile's, then --configfile; later wins)."""
+    cli = [str(f) for f in workflow.overwrite_configfiles or []]
+    return [str(f) for f in workflow.configfiles if str(f) not in cli] + cli
+
+
+def _capture_config_args(wildcards):
+    return " ".join(f"--config {f}" for f in _capture_config_files())
+
+
+def capture_case_files(wildcards):
+    return expand("results/{scene}/reservoir/{case}.nc", scene=wildcards.scene, case=CAPTURE_CASES)
+
+
+def capture_parameters(wildcards):
+    """The rheology stage's joint samples, when the study has a rheology block."""
+    return {"parameters": "results/rheology/parameters.nc"} if config.get("rheology") is not None else {}
+
+
+if CAPTURE:
+
+    rule surrogate_fit:
+        input:
+            cases=capture_case_files,
+        output:
+            surfaces=report("results/{scene}/surfaces.json", caption="../report/capture_surfaces.rst",
+                            category="Capture rates"),
+            parity=report(CAPTURE_PLOTS + "/surface_overflow_volume.png",
+                          caption="../report/capture_surface_plots.rst", category="Capture rates"),
+            parity_debris=report(CAPTURE_PLOTS + "/surface_overflow_volume_debris.png",
+                                 caption="../report/capture_surface_plots.rst", category="Capture rates"),
+        log:
+            "logs/{scene}/surrogate_fit.log",
+        benchmark:
+            "results/{scene}/benchmarks/surrogate_fit.tsv"
+        threads: 1
+        params:
+            py=PY,
+            config=_capture_config_args,
+            block=json.dumps(CAPTURE, sort_keys=True),  # a changed capture block reruns the fit
+            plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
+        shell:
+            "{params.py} -m dfpipe surrogate fit {input.cases} {params.config} -o {output.surfaces}"
+            " --plots {params.plots} > {log} 2>&1"
+
+    rule capture:
+        input:
+            unpack(capture_parameters),
+            surfaces="results/{scene}/surfaces.json",
+        output:
+            capture=report("results/{scene}/capture.nc", caption="../report/capture.rst", category="Capture rates"),
+            summary=report("results/{scene}/capture.yaml", caption="../report/capture_summary.rst",
+                           category="Capture rates"),
+            plot=report(CAPTURE_PLOTS + "/capture_rate.png", caption="../report/capture_plots.rst",
+                        category="Capture rates"),
+            plot_debris=report(CAPTURE_PLOTS + "/capture_rate_debris.png", caption="../report/capture_plots.rst",
+                               category="Capture rates"),
+        log:
+            "logs/{scene}/capture.log",
+        benchmark:
+            "results/{scene}/benchmarks/capture.tsv"
+        threads: 1
+        params:
+            py=PY,
+            config=_capture_config_args,
+            block=json.dumps(CAPTURE, sort_keys=True),
+            parameters=lambda wildcards, input: f"--parameters {input.parameters}" if "parameters" in input.keys() else "",
+            plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
+        shell:
+            "{params.py} -m dfpipe surrogate capture {input.surfaces} {params.parameters} {params.config}"
+            " -o {output.capture} --summary {output.summary} --plots {params.plots} > {log} 2>&1"
+
+
+def capture_targets():
+    if not CAPTURE:
+        return []
+    return [f"results/{CAPTURE['scene']}/capture.nc", f"results/{CAPTURE['scene']}/capture.yaml"]
