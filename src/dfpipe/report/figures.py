@@ -168,12 +168,17 @@ def particles(snapshots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], t
 
 
 def scatter(x: np.ndarray, ys: list[tuple[str, np.ndarray]], xlabel: str, ylabel: str, title: str,
-            colour: np.ndarray | None = None, colour_label: str = "") -> bytes:
+            colour: np.ndarray | None = None, colour_label: str = "", log: bool = False) -> bytes:
     fig, ax = plt.subplots(figsize=(6, 4))
+    if log:
+        ax.set_xscale("log")
+        ax.set_yscale("log")
     markers = "os^Dv"
+    dense = len(x) > 300  # a cloud of samples: small dots without edges
     for i, (label, y) in enumerate(ys):
         sc = ax.scatter(x, y, c=colour if colour is not None else None, marker=markers[i % 5], label=label,
-                        cmap="viridis", edgecolors="k", linewidths=0.3)
+                        cmap="viridis", s=4 if dense else 30, edgecolors="none" if dense else "k",
+                        linewidths=0.3)
     if colour is not None and ys:
         fig.colorbar(sc, ax=ax, label=colour_label)
     ax.set_xlabel(xlabel)

@@ -30,6 +30,7 @@ class Table:
     caption: str
     columns: list[str]
     rows: list[list]
+    collapsed: bool = False  # long reference tables: shown folded (<details>)
 
 
 @dataclass
@@ -81,10 +82,13 @@ def table_html(t: Table) -> str:
     body = "\n".join(
         "<tr>" + "".join(f"<td>{html.escape(format_value(v))}</td>" for v in row) + "</tr>" for row in t.rows
     )
-    return (
+    table = (
         f'<table class="data">\n<caption>{html.escape(t.caption)}</caption>\n'
         f"<thead><tr>{head}</tr></thead>\n<tbody>\n{body}\n</tbody>\n</table>"
     )
+    if t.collapsed:
+        return f"<details><summary>{html.escape(t.caption)} ({len(t.rows)} rows)</summary>\n{table}\n</details>"
+    return table
 
 
 def figure_html(f: Figure) -> str:
@@ -107,7 +111,7 @@ def section_html(s: Section) -> str:
     parts += [figure_html(f) for f in s.figures]
     parts += [table_html(t) for t in s.tables]
     for caption, text in s.preformatted:
-        parts.append(f'<details open><summary>{html.escape(caption)}</summary><pre>{html.escape(text)}</pre></details>')
+        parts.append(f'<details><summary>{html.escape(caption)}</summary><pre>{html.escape(text)}</pre></details>')
     parts += [section_html(c) for c in s.children]
     parts.append("</section>")
     return "\n".join(parts)

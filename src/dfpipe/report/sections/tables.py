@@ -31,11 +31,11 @@ def key_value(doc, caption: str) -> Table:
     return Table(caption, ["key", "value"], [[k, v] for k, v in flatten(doc)])
 
 
-def frame(df, caption: str, max_rows: int = 200) -> Table:
+def frame(df, caption: str, max_rows: int = 200, collapsed: bool = False) -> Table:
     rows = [[_cell(v) for v in row] for row in df.head(max_rows).itertuples(index=False)]
     if len(df) > max_rows:
         caption += f" (first {max_rows} of {len(df)} rows)"
-    return Table(caption, [str(c) for c in df.columns], rows)
+    return Table(caption, [str(c) for c in df.columns], rows, collapsed)
 
 
 def _cell(v):
