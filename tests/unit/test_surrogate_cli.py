@@ -116,3 +116,13 @@ def test_missing_capture_block_and_extrapolation_are_refused(study, capsys):
     err = capsys.readouterr().err
     assert "wide.yaml: capture.montecarlo.water_levels" in err and "outside the design box" in err
     assert not (tmp / "capture.nc").exists()
+
+
+def test_several_config_files_merge_like_snakemake(study):
+    tmp, cfg, cases = study
+    override = tmp / "override.yaml"
+    override.write_text(yaml.safe_dump({"capture": {"design": {"factors": {"water_level": [0.11]}}}}))
+    assert main(["surrogate", "design", "--config", cfg, "--config", str(override), "-o", str(tmp / "d.csv")]) == 0
+    design = pd.read_csv(tmp / "d.csv")
+    # the override replaces the water-level list and keeps every other key of the first file
+    assert len(design) == 4 and set(design["water_level"]) == {0.11} and set(design["tau_B"]) == {3, 60}
