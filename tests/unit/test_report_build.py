@@ -188,8 +188,12 @@ def make_study(root: Path) -> Path:
         "1.25\t0:00:01\t120.5\t300\t100\t110\t0\t1\t90\t1.1\n")
     rheo = res / "rheology"
     rheo.mkdir()
-    (rheo / "fits.csv").write_text("sample,C_v,tau_y_Pa,eta_B_Pa_s,r2\nA,0.3,12.5,0.8,0.99\nB,0.4,40.1,3.2,0.98\n")
-    (rheo / "laws.yaml").write_text(yaml.safe_dump({"tau_y": {"a": 0.01, "b": 20.0}, "eta_B": {"a": 1e-3, "b": 18.0}}))
+    (rheo / "fits.csv").write_text("sample,c_v [1],conversion,model,tau_y [Pa],tau_y_se [Pa],mu_B [Pa s],r2 [1]\n"
+                                   "A,0.39,couette,bingham,4.75,0.2,0.288,0.989\nA,0.39,couette,casson,3.1,0.3,,0.97\n"
+                                   "B,0.43,couette,bingham,111.0,3.4,1.094,0.975\n")
+    law = {"form": "alpha * exp(beta_e * C_v)", "alpha": 3.25e-8, "beta_e": 50.4, "se_beta_e": 8.8, "r2_log": 0.85}
+    (rheo / "laws.yaml").write_text(yaml.safe_dump({"fit_on": "couette", "model": "bingham", "tau_y": law,
+                                                    "eta_B": dict(law, alpha=5.5e-6, beta_e=27.4)}))
     (rheo / "flow_curves.png").write_bytes(tiny_png())
     cv = np.linspace(0.3, 0.4, 50)
     xr.Dataset({"C_v": ("sample", cv), "tau_y": ("sample", 0.01 * np.exp(20 * cv)),
@@ -289,6 +293,12 @@ def test_missing_sections_are_listed_not_fatal(built):
     assert "Not part of this study" in text
 
 
+def test_rheology_tables(built):
+    _, _, text, _, _ = built
+    assert "Bingham fits per sample" in text and "<td>111</td>" in text  # bingham rows shown in short form
+    assert "Laws against the solid fraction C_v" in text and "<td>50.4</td>" in text
+
+
 def test_tables_agree_with_closed_forms(built):
     _, _, text, _, _ = built
     # gauge volume of Q = Qp sin(pi t/T) over [0, T] is 2 Qp T / pi
@@ -317,12 +327,14 @@ def test_empty_study_builds_with_everything_absent(tmp_path):
 
 
 def corrupt_copy(built, tmp_path, relative: str, content: bytes | None = None):
+    """The study's config and scenes plus one damaged output (the others left out: they would only cost time)."""
     root = built[0]
-    shutil.copytree(root, tmp_path / "s", ignore=shutil.ignore_patterns("report.html", "figs"))
+    shutil.copytree(root / "scenes", tmp_path / "s" / "scenes")
     target = tmp_path / "s" / relative
+    target.parent.mkdir(parents=True, exist_ok=True)
     target.write_bytes(content if content is not None else b"garbage, not netCDF")
     config = tmp_path / "s" / "study.yaml"
-    cfg = yaml.safe_load(config.read_text())
+    cfg = yaml.safe_load((root / "study.yaml").read_text())
     cfg["scene_dir"] = str(tmp_path / "s" / "scenes")
     config.write_text(yaml.safe_dump(cfg))
     return tmp_path / "s", config, target
