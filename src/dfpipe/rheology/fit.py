@@ -170,7 +170,7 @@ def _summarise(model, sol, predict, y, conversion, lo, hi) -> FitResult:
     if not np.all(np.isfinite(rel_se)) or np.any(rel_se > REL_SE_LIMIT):
         notes.append("relative standard error > 100 %")
     if at_bound:
-        notes.append("a parameter is at its bound")
+        notes.append("a parameter is at its bound (its standard error is meaningless)")
     if dof <= 0:
         notes.append("no residual degrees of freedom")
     ss_tot = float(((y - y.mean()) ** 2).sum())
@@ -181,7 +181,8 @@ def _summarise(model, sol, predict, y, conversion, lo, hi) -> FitResult:
         model=model.name, conversion=conversion, names=model.names,
         units=[q.units for q in model.parameters], params=p, se=se, r2=r2,
         rel_rms=math.sqrt(ssr_rel / n_pts), aicc=aicc, cond=cond, n_points=n_pts,
-        ill_conditioned=bool(cond > COND_LIMIT or not np.all(np.isfinite(rel_se)) or np.any(rel_se > REL_SE_LIMIT)),
+        ill_conditioned=bool(cond > COND_LIMIT or at_bound or not np.all(np.isfinite(rel_se))
+                             or np.any(rel_se > REL_SE_LIMIT)),
         at_bound=at_bound, notes=notes,
     )
 
