@@ -1,4 +1,237 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 $id: runout.schema.yaml
-title: runout block (to be completed by the runout stage)
+title: runout block of a scene (shallow-water SPH with entrainment)
+description: >
+  Options of `dfpipe runout`. Every key is optional; a scene with only terrain and
+  release runs with these defaults. Units are SI. See docs/runout.md.
 type: object
+additionalProperties: false
+default: {}
+properties:
+  density:
+    type: number
+    exclusiveMinimum: 0
+    default: 2000.0
+    description: Bulk density of the flowing debris (kg m-3).
+  gravity:
+    type: number
+    exclusiveMinimum: 0
+    default: 9.81
+    description: Gravitational acceleration (m s-2).
+  friction:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Basal resistance.
+    properties:
+      model:
+        enum: [manning_coulomb, voellmy, bingham]
+        default: manning_coulomb
+        description: >
+          manning_coulomb: Coulomb rho g_n h tan(delta) plus Manning rho g_n n^2 u^2 / h^(1/3)
+          (eqs. 5-7 of the source abstract); voellmy: mu rho g_n h + rho g u^2 / xi;
+          bingham: depth-averaged Bingham 1.5 tau_y + 3 eta_B u / h.
+      friction_angle_deg:
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 8.0
+        description: Basal Coulomb friction angle delta (degrees), manning_coulomb.
+      manning_n:
+        type: number
+        minimum: 0
+        default: 0.03
+        description: Manning coefficient n (s m-1/3), manning_coulomb; 0 for pure Coulomb.
+      voellmy_mu:
+        type: number
+        minimum: 0
+        default: 0.15
+        description: Voellmy dry-friction coefficient mu (-).
+      voellmy_xi:
+        type: number
+        exclusiveMinimum: 0
+        default: 500.0
+        description: Voellmy turbulence coefficient xi (m s-2).
+      tau_y_pa:
+        type: number
+        minimum: 0
+        default: 500.0
+        description: Bingham yield stress tau_y (Pa); ignored when bingham_from is given.
+      eta_b_pa_s:
+        type: number
+        minimum: 0
+        default: 50.0
+        description: Bingham plastic viscosity eta_B (Pa s); ignored when bingham_from is given.
+      bingham_from:
+        type: string
+        description: >
+          The rheology stage's summary.yaml (e.g. results/rheology/summary.yaml); tau_y and
+          eta_B are read from its top-level tau_y_pa and eta_b_pa_s mappings.
+      bingham_statistic:
+        enum: [median, mean, p05, p95]
+        default: median
+        description: Which statistic of summary.yaml to use.
+  earth_pressure:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Lateral earth-pressure coefficient k in the pressure term.
+    properties:
+      model:
+        enum: [fixed, rankine]
+        default: fixed
+        description: >
+          fixed: k everywhere (1 = hydrostatic); rankine: k_a = (1 - sin phi)/(1 + sin phi)
+          where the flow expands, k_p = 1/k_a where it compresses (eqs. 3-4).
+      k:
+        type: number
+        exclusiveMinimum: 0
+        default: 1.0
+        description: The fixed coefficient (-).
+      internal_friction_angle_deg:
+        type: number
+        minimum: 0
+        maximum: 89
+        default: 30.0
+        description: Internal friction angle phi for rankine (degrees).
+  particles:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      spacing:
+        type: number
+        exclusiveMinimum: 0
+        description: Initial particle spacing (m, horizontal); default the terrain cell size.
+      smoothing_factor:
+        type: number
+        minimum: 0.8
+        maximum: 3.0
+        default: 1.3
+        description: Smoothing length ell = factor * sqrt(V / d) (kernel support 2 ell).
+      max_smoothing_ratio:
+        type: number
+        minimum: 1
+        default: 3.0
+        description: Cap of ell as a multiple of the initial ell (keeps thin films from widening the cell list).
+      split_volume_ratio:
+        type: number
+        minimum: 1.5
+        default: 2.0
+        description: A particle whose volume grows past this multiple of the initial mean particle volume splits into 4.
+      split_area_ratio:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: Also split where a particle's area V/d exceeds this multiple of spacing^2 (0 = off).
+      max_particles:
+        type: integer
+        minimum: 1
+        default: 4000000
+        description: Splitting stops at this many particles.
+  time:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      end_time:
+        type: number
+        exclusiveMinimum: 0
+        default: 120.0
+        description: Simulated time at which the run ends at the latest (s).
+      output_interval:
+        type: number
+        exclusiveMinimum: 0
+        default: 5.0
+        description: Interval of the gridded snapshots and time series (s).
+      cfl:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.3
+        description: Courant number; dt = cfl * min(ell / (c + |u|)).
+      max_dt:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.5
+        description: Largest time step (s).
+      max_steps:
+        type: integer
+        minimum: 1
+        default: 500000
+        description: The run stops with an error after this many steps.
+  stop_at_rest:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Stop before end_time once the flow has (nearly) come to rest.
+    properties:
+      enabled: {type: boolean, default: true, description: "stop at rest"}
+      kinetic_energy_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.01
+        description: Stop when the kinetic energy falls below this fraction of its peak (AvaFrame's criterion).
+      min_time:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: Never stop before this simulated time (s).
+  entrainment:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Rate options; the bed strength is the scene's erodible_bed block.
+    properties:
+      basal_velocity_factor:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 1.0
+        description: u_b = factor * |u| in the rate's denominator (eq. 8).
+      min_speed:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.1
+        description: No entrainment below this speed (m s-1); guards u_b -> 0.
+  depth_iterations:
+    type: integer
+    minimum: 1
+    maximum: 20
+    default: 3
+    description: Newton steps per time step on the depth / smoothing-length equation.
+  depth_tolerance:
+    type: number
+    exclusiveMinimum: 0
+    default: 1.0e-3
+    description: The depth iteration stops early once max |R|/d is below this (-).
+  viscosity_alpha:
+    type: number
+    minimum: 0
+    default: 1.0
+    description: Monaghan artificial-viscosity coefficient alpha (-), acting between approaching particles.
+  curvature:
+    type: boolean
+    default: true
+    description: Add the centripetal term u^T H u cos(theta) of the bed curvature to the normal gravity.
+  min_thickness:
+    type: number
+    exclusiveMinimum: 0
+    default: 1.0e-4
+    description: Thickness floor in the resistance terms (m); avoids division by zero in thin films.
+  max_speed:
+    type: number
+    exclusiveMinimum: 0
+    default: 150.0
+    description: A particle faster than this (m s-1) stops the run with a SolverError (blow-up guard).
+  arrival_threshold:
+    type: number
+    exclusiveMinimum: 0
+    default: 0.01
+    description: Thickness (m) that counts as arrival in the arrival_time map.
+  progress_interval:
+    type: number
+    exclusiveMinimum: 0
+    default: 10.0
+    description: Wall-clock seconds between progress lines in the log.

@@ -1,0 +1,107 @@
+"""The runout dataset (runout.nc contract) and its GeoTIFF hazard maps."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import xarray as xr
+
+from dfpipe.runout.maps import rasterise_lines
+
+MAPS = {  # variable: (units, long name)
+    "peak_flow_thickness": ("m", "peak flow thickness normal to the bed"),
+    "peak_speed": ("m s-1", "peak flow speed"),
+    "peak_pressure": ("kPa", "peak dynamic pressure rho u^2"),
+    "erosion_depth": ("m", "bed erosion depth, vertical, positive down"),
+    "arrival_time": ("s", "first time the flow thickness reached the arrival threshold (NaN: never)"),
+}
+
+
+def build_dataset(grid, rec, peaks, erosion, info, p, gauges, gauge_mask, elevation, valid, scene) -> xr.Dataset:
+    x, y = grid.x, grid.y
+    gx, gy = np.gradient(np.where(valid, elevation, np.nanmean(elevation)), grid.dx, -grid.dy)
+    cos_theta = 1.0 / np.sqrt(1.0 + gx**2 + gy**2)
+    depth = np.stack(rec.depth)
+    thickness = depth * cos_theta
+    speed = np.stack(rec.speed)
+    mask_nan = ~valid
+    coords = {"time": np.asarray(rec.time), "y": y, "x": x}
+
+    def grid3(a, units, long):
+        return xr.DataArray(np.where(mask_nan, np.nan, a), dims=("time", "y", "x"),
+                            attrs={"units": units, "long_name": long})
+
+    def grid2(a, units, long):
+        return xr.DataArray(np.where(mask_nan, np.nan, a), dims=("y", "x"), attrs={"units": units, "long_name": long})
+
+    ds = xr.Dataset(coords=coords)
+    ds["flow_thickness"] = grid3(thickness, "m", "flow thickness normal to the bed")
+    ds["flow_depth"] = grid3(depth, "m", "flow depth measured vertically")
+    ds["speed"] = grid3(speed, "m s-1", "depth-averaged flow speed")
+    peak_h = np.maximum(peaks["peak_h"], thickness.max(axis=0))
+    ds["peak_flow_thickness"] = grid2(peak_h, *MAPS["peak_flow_thickness"])
+    ds["peak_speed"] = grid2(np.maximum(peaks["peak_s"], speed.max(axis=0)), *MAPS["peak_speed"])
+    ds["peak_pressure"] = grid2(peaks["peak_p"], *MAPS["peak_pressure"])
+    ds["erosion_depth"] = grid2(erosion, *MAPS["erosion_depth"])
+    ds["arrival_time"] = grid2(peaks["arrival"], *MAPS["arrival_time"])
+    ds["elevation_final"] = grid2(elevation - erosion, "m", "terrain elevation after erosion")
+    for name, long in (("flow_volume", "volume of flowing material on the terrain"),
+                       ("eroded_volume", "cumulative volume eroded from the bed"),
+                       ("outflow_volume", "cumulative volume that left the terrain")):
+        ds[name] = xr.DataArray(np.asarray(getattr(rec, name)), dims=("time",), attrs={"units": "m3", "long_name": long})
+    ds["kinetic_energy"] = xr.DataArray(np.asarray(rec.kinetic_energy), dims=("time",),
+                                        attrs={"units": "J", "long_name": "kinetic energy of the flow"})
+    ds["particles"] = xr.DataArray(np.asarray(rec.particles, dtype=np.int64), dims=("time",),
+                                   attrs={"units": "1", "long_name": "number of SPH particles"})
+    if gauges:
+        _gauges(ds, grid, rec, gauges, gauge_mask, thickness, speed, depth)
+    ds.attrs.update(
+        scene=str(scene.get("name", "")), initial_volume=info["initial_volume"], steps=info["steps"],
+        stop_reason=info["stop_reason"], particle_spacing=info["spacing"],
+        particles_initial=info["particles_initial"], solver_wall_time_s=round(info["wall_time"], 3),
+        depth_convention="flow_thickness normal to the bed = flow_depth (vertical) * cos(slope)",
+    )
+    return ds
+
+
+def _gauges(ds, grid, rec, gauges, gauge_mask, thickness, speed, depth):
+    names = [g["name"] for g in gauges]
+    if gauge_mask is None:
+        gauge_mask = rasterise_lines([g["line"] for g in gauges], grid.x[0], grid.y[0], grid.dx, grid.dy,
+                                     len(grid.x), len(grid.y))
+    nt = len(rec.time)
+    q = np.stack(rec.gauge_discharge) if nt else np.zeros((0, len(names)))
+    th = np.zeros((len(names), nt))
+    sp = np.zeros((len(names), nt))
+    for k in range(len(names)):
+        sel = gauge_mask == k + 1
+        if sel.any():
+            th[k] = thickness[:, sel].max(axis=1)
+            w = depth[:, sel]
+            tot = w.sum(axis=1)
+            sp[k] = np.where(tot > 0, (w * speed[:, sel]).sum(axis=1) / np.where(tot > 0, tot, 1.0), 0.0)
+    width = [float(np.sum(np.hypot(*np.diff(np.asarray(g["line"], float), axis=0).T))) for g in gauges]
+    ds.coords["gauge"] = ("gauge", names)
+    ds["gauge_discharge"] = xr.DataArray(q.T, dims=("gauge", "time"), attrs={
+        "units": "m3 s-1", "long_name": "discharge through the gauge line, mean over the preceding output interval "
+        "(positive from the line's left to its right)"})
+    ds["gauge_thickness"] = xr.DataArray(th, dims=("gauge", "time"), attrs={
+        "units": "m", "long_name": "largest flow thickness in the gauge cells"})
+    ds["gauge_speed"] = xr.DataArray(sp, dims=("gauge", "time"), attrs={
+        "units": "m s-1", "long_name": "depth-weighted mean speed in the gauge cells"})
+    ds["gauge_width"] = xr.DataArray(np.asarray(width), dims=("gauge",), attrs={
+        "units": "m", "long_name": "length of the gauge line"})
+
+
+def write_maps(ds: xr.Dataset, folder: str | Path, crs_wkt: str | None) -> list[Path]:
+    """One GeoTIFF per hazard map (float32, nodata -9999) that QGIS opens."""
+    from dfpipe.io.grid import write_geotiff
+
+    folder = Path(folder)
+    paths = []
+    for name, (units, long) in MAPS.items():
+        path = folder / f"{name}.tif"
+        write_geotiff(path, ds[name].values, ds["x"].values, ds["y"].values, crs_wkt, units, long)
+        paths.append(path)
+    return paths

@@ -1,0 +1,176 @@
+"""Per-particle physics without neighbours: earth pressure, time step, gravity + pressure
+kick with the implicit basal resistance, entrainment demand, drift.
+
+Basal resistance per unit mass is written as  A + B s + C s^2  (s the speed):
+  manning_coulomb  A = g_n tan(delta),           C = g_n n^2 / h^(4/3)   (eqs. 5-7)
+  voellmy          A = g_n mu,                   C = g / (xi h)
+  bingham          A = 1.5 tau_y / (rho h),      B = 3 eta_B / (rho h^2)
+It is integrated backward in time on the speed after the driving forces:
+s_new = s* - dt (A + B s_new + C s_new^2), and s_new = 0 when s* <= dt A. So friction
+can stop a particle within a step but never reverse it, and a stiff Manning or
+Bingham term (thin, fast flow) needs no small time step.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numba as nb
+
+MANNING_COULOMB = 0
+VOELLMY = 1
+BINGHAM = 2
+
+
+@nb.njit(inline="always")
+def resistance(model, p0, p1, rho, g, gn, h):
+    """(A, B, C) of the basal resistance A + B s + C s^2 (per unit mass)."""
+    if model == MANNING_COULOMB:  # p0 = tan(delta), p1 = Manning n
+        return gn * p0, 0.0, gn * p1 * p1 / h ** (4.0 / 3.0)
+    if model == VOELLMY:  # p0 = mu, p1 = xi
+        return gn * p0, 0.0, g / (p1 * h)
+    return 1.5 * p0 / (rho * h), 3.0 * p1 / (rho * h * h), 0.0  # Bingham: p0 = tau_y, p1 = eta_B
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def pressure_coefficients(d, nz, gn, div, n, k_expand, k_compress, pc, snd, h, kcur):
+    """Earth-pressure coefficient (active where the flow expands, passive where it
+    compresses), pressure coefficient pc = k g_n cos(theta), wave speed sqrt(k g_n h),
+    and the bed-normal thickness h = d cos(theta)."""
+    for i in nb.prange(n):
+        k = k_expand if div[i] >= 0.0 else k_compress
+        hi = d[i] * nz[i]
+        h[i] = hi
+        kcur[i] = k
+        pc[i] = k * gn[i] * nz[i]
+        snd[i] = math.sqrt(k * gn[i] * hi)
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def max_rate(ux, uy, uz, ell, snd, n, out):
+    """Per particle (c + |u|)/ell, whose maximum sets the CFL time step."""
+    for i in nb.prange(n):
+        s = math.sqrt(ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i])
+        out[i] = (snd[i] + s) / ell[i]
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def kick(ux, uy, uz, fx, fy, bx, by, nz, gn, h, n, dt, g, model, p0, p1, rho, h_min):
+    """u <- friction(u + dt (gravity along the bed + pressure)), in 3-D tangent vectors.
+
+    The horizontal force (fx, fy) is a horizontal gradient; mapped to the bed surface
+    it becomes (I - grad b grad b^T cos^2(theta)) f, lifted to 3-D with z = f . grad b.
+    Gravity along the bed: (-g b_x, -g b_y, -g (b_x^2 + b_y^2)) cos^2(theta).
+    """
+    for i in nb.prange(n):
+        c2 = nz[i] * nz[i]
+        bxi = bx[i]
+        byi = by[i]
+        proj = (bxi * fx[i] + byi * fy[i]) * c2
+        gx = fx[i] - bxi * proj
+        gy = fy[i] - byi * proj
+        ax = gx - g * bxi * c2
+        ay = gy - g * byi * c2
+        az = gx * bxi + gy * byi - g * (bxi * bxi + byi * byi) * c2
+        a = ux[i] + dt * ax
+        b = uy[i] + dt * ay
+        c = uz[i] + dt * az
+        s = math.sqrt(a * a + b * b + c * c)
+        hi = max(h[i], h_min)
+        fa, fb, fc = resistance(model, p0, p1, rho, g, gn[i], hi)
+        r = s - dt * fa
+        if r <= 0.0:
+            ux[i] = 0.0
+            uy[i] = 0.0
+            uz[i] = 0.0
+        else:
+            q = 1.0 + dt * fb
+            snew = 2.0 * r / (q + math.sqrt(q * q + 4.0 * fc * dt * r))
+            f = snew / s
+            ux[i] = a * f
+            uy[i] = b * f
+            uz[i] = c * f
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def entrainment_demand(ux, uy, uz, vol, h, gn, cell, n, dt, g, model, p0, p1, rho, h_min,
+                       left, tan_bed, cohesion, lam, rho_bed, beta, u_min, demand):
+    """Volume each particle would entrain this step, eq. 8 of the abstract:
+
+    E = (tau_b - tau_yield) / (rho_bed u_b),  tau_b = rho h (A + B s + C s^2),
+    tau_yield = c + (1 - lambda) rho g_n h tan(phi_bed)  (Mohr-Coulomb with pore pressure),
+    u_b = beta s; volume E dt V / h (eq. 11: the particle's bed area is V / h).
+    Zero below u_min (the rate has u_b in its denominator), where tau_b <= tau_yield,
+    and where the cell has no erodible depth left.
+    """
+    for i in nb.prange(n):
+        demand[i] = 0.0
+        if left[cell[i]] <= 0.0:
+            continue
+        s = math.sqrt(ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i])
+        if s <= u_min:
+            continue
+        hi = max(h[i], h_min)
+        fa, fb, fc = resistance(model, p0, p1, rho, g, gn[i], hi)
+        tau_b = rho * hi * (fa + fb * s + fc * s * s)
+        tau_y = cohesion + (1.0 - lam) * rho * gn[i] * hi * tan_bed
+        if tau_b > tau_y:
+            e = (tau_b - tau_y) / (rho_bed * beta * s)
+            demand[i] = e * dt * vol[i] / hi
+
+
+@nb.njit(cache=True)
+def apply_entrainment(demand, cell, vol, ux, uy, uz, n, left, eroded, touched, cell_demand):
+    """Share each cell's remaining erodible volume among the particles that ask for it,
+    add it to their volume at zero momentum (the bed material joins at rest: V u is
+    kept, the last term of eq. 2 with the bed velocity zero), take it off the bed.
+    Returns (number of touched cells, volume entrained this step)."""
+    nt = 0
+    for i in range(n):
+        if demand[i] > 0.0:
+            c = cell[i]
+            if cell_demand[c] == 0.0:
+                touched[nt] = c
+                nt += 1
+            cell_demand[c] += demand[i]
+    for k in range(nt):  # cell_demand becomes the share each asker gets
+        c = touched[k]
+        cell_demand[c] = min(1.0, left[c] / cell_demand[c])
+    total = 0.0
+    for i in range(n):
+        dv = demand[i]
+        if dv > 0.0:
+            c = cell[i]
+            dv *= cell_demand[c]
+            v0 = vol[i]
+            vol[i] = v0 + dv
+            f = v0 / vol[i]
+            ux[i] *= f
+            uy[i] *= f
+            uz[i] *= f
+            eroded[c] += dv
+            left[c] -= dv
+            total += dv
+    for k in range(nt):
+        c = touched[k]
+        if left[c] < 1e-12 * (left[c] + eroded[c]):
+            left[c] = 0.0  # exhausted (round-off)
+        cell_demand[c] = 0.0
+    return nt, total
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def drift(x, y, ux, uy, n, dt, xold, yold):
+    for i in nb.prange(n):
+        xold[i] = x[i]
+        yold[i] = y[i]
+        x[i] += dt * ux[i]
+        y[i] += dt * uy[i]
+
+
+@nb.njit(parallel=True, fastmath=True, cache=False)
+def kinetic_energy(ux, uy, uz, vol, n):
+    e = 0.0
+    for i in nb.prange(n):
+        e += 0.5 * vol[i] * (ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i])
+    return e
