@@ -1,0 +1,64 @@
+# Viscometer CSV -> flow-curve fits, concentration laws, joint (tau_y, eta_B) samples, DOE levels.
+# Runs only when the study config has a rheology block (docs/rheology.md). The block's `data`
+# path is taken relative to the working directory.
+import json
+
+from dfpipe.scene import validate as _validate_rheology
+
+RHEOLOGY = _validate_rheology(config["rheology"], "rheology.schema.yaml", "config: rheology") if config.get("rheology") else None
+RHEOLOGY_DIR = "results/rheology"
+
+
+def _rheology_config_files():
+    """Config files in Snakemake's merge order (the Snakefile's, then --configfile; later wins)."""
+    cli = [str(f) for f in workflow.overwrite_configfiles or []]
+    return [str(f) for f in workflow.configfiles if str(f) not in cli] + cli
+
+
+def _rheology_plots():
+    if not (RHEOLOGY and RHEOLOGY["plots"]):
+        return {}
+    return {
+        "flow_curves": report(f"{RHEOLOGY_DIR}/flow_curves.png", caption="../report/rheology_flow_curves.rst",
+                              category="Rheology"),
+        "apparent_viscosity": report(f"{RHEOLOGY_DIR}/apparent_viscosity.png",
+                                     caption="../report/rheology_apparent_viscosity.rst", category="Rheology"),
+        "laws_plot": report(f"{RHEOLOGY_DIR}/yield_stress_vs_cv.png", caption="../report/rheology_laws.rst",
+                            category="Rheology"),
+    }
+
+
+if RHEOLOGY:
+
+    rule rheology:
+        input:
+            data=RHEOLOGY["data"],
+            config=_rheology_config_files(),
+        output:
+            fits=report(f"{RHEOLOGY_DIR}/fits.csv", caption="../report/rheology_fits.rst", category="Rheology"),
+            steps=f"{RHEOLOGY_DIR}/steps.csv",
+            laws=f"{RHEOLOGY_DIR}/laws.yaml",
+            parameters=f"{RHEOLOGY_DIR}/parameters.nc",
+            summary=f"{RHEOLOGY_DIR}/summary.yaml",
+            doe=f"{RHEOLOGY_DIR}/doe_levels.yaml",
+            **_rheology_plots(),
+        log:
+            "logs/rheology.log",
+        benchmark:
+            f"{RHEOLOGY_DIR}/benchmarks/rheology.tsv"
+        threads: 1
+        params:
+            py=PY,
+            config=lambda wildcards: " ".join(_rheology_config_files()),
+            block=json.dumps(RHEOLOGY, sort_keys=True),  # a changed rheology block reruns the stage
+            outdir=RHEOLOGY_DIR,
+        shell:
+            "{params.py} -m dfpipe rheology {params.config} --data {input.data} -o {params.outdir}"
+            " --threads {threads} > {log} 2>&1"
+
+
+def rheology_targets():
+    if not RHEOLOGY:
+        return []
+    return [f"{RHEOLOGY_DIR}/{name}" for name in ("fits.csv", "laws.yaml", "parameters.nc", "summary.yaml",
+                                                  "doe_levels.yaml")]
