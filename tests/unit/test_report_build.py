@@ -85,6 +85,10 @@ def write_runout(path: Path):
     ds["flow_volume"] = ("time", 100.0 + 2.0 * t, {"units": "m3", "long_name": "flow volume"})
     ds["eroded_volume"] = ("time", 2.0 * t, {"units": "m3", "long_name": "eroded volume"})
     ds["outflow_volume"] = ("time", 0.5 * t, {"units": "m3", "long_name": "outflow volume"})
+    ds["flow_thickness"] = (("time", "y", "x"), np.linspace(0, 1, t.size)[:, None, None] * footprint,
+                            {"units": "m", "long_name": "flow thickness"})
+    ds["kinetic_energy"] = ("time", 1e3 * t, {"units": "J", "long_name": "kinetic energy"})
+    ds.attrs.update(initial_volume=100.0, stop_reason="end time")
     q = Q_PEAK * np.sin(np.pi * t / T_EVENT)
     ds["gauge_discharge"] = (("gauge", "time"), q[None], {"units": "m3 s-1", "long_name": "discharge"})
     ds["gauge_thickness"] = (("gauge", "time"), q[None] / 4, {"units": "m", "long_name": "flow thickness"})
@@ -268,6 +272,8 @@ def test_every_section_has_figure_and_table(built, section):
 
 def test_case_sections_and_provenance(built):
     _, _, text, p, _ = built
+    assert p.images["demo-runout-maps"] == 4  # three peak maps and the thickness frames
+    assert p.images["demo-runout-volumes"] == 2  # volumes and the other run series
     case = "demo-reservoir-taub3_etab0-01_theta10_h0-11"
     assert p.images.get(case, 0) == 2  # snapshots and loads/overflow series
     assert p.tables.get("provenance", 0) >= 3  # files, software, wall times
@@ -307,6 +313,8 @@ def test_tables_agree_with_closed_forms(built):
     # release: 8 x 6 cells of 2 m, thickness normal to a 20° plane: V = h A / cos(theta)
     release = RELEASE_H * 48 * DX**2 / np.cos(np.radians(SLOPE_DEG))
     assert f"<td>{release:.4g}</td>" in text
+    # volume balance of the fixture: (100 + 2t) + 0.5t - 2t - 100 = 0.5 t, largest at T: 0.5 T, relative 0.5 T / 100
+    assert f"<td>{0.5 * T_EVENT:.4g}</td><td>{0.5 * T_EVENT / 100:.4g}</td>" in text
 
 
 def test_provenance_hashes_inputs(built):

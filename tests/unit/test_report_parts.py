@@ -8,6 +8,7 @@ import pytest
 
 from dfpipe.report import figures, html
 from dfpipe.report.sections.benchmarks import columns
+from dfpipe.report.sections.surrogate import loo_prediction
 from dfpipe.report.study import merge
 
 
@@ -59,3 +60,13 @@ def test_config_merge_is_deep_and_later_wins():
     out = merge(base, {"report": {"enabled": False}, "scenes": ["c"]})
     assert out == {"scenes": ["c"], "report": {"enabled": False, "benchmarks_dir": "b"}}
     assert base["report"]["enabled"] is True
+
+
+def test_loo_prediction_matches_brute_force_refits():
+    rng = np.random.default_rng(3)
+    x = np.column_stack([np.ones(12), rng.uniform(0, 1, 12), rng.uniform(0, 1, 12)])
+    y = x @ [1.0, 2.0, -0.5] + rng.normal(0, 0.1, 12)
+    beta = np.linalg.lstsq(x, y, rcond=None)[0]
+    hat = np.diag(x @ np.linalg.solve(x.T @ x, x.T))
+    brute = [x[i] @ np.linalg.lstsq(np.delete(x, i, 0), np.delete(y, i), rcond=None)[0] for i in range(12)]
+    np.testing.assert_allclose(loo_prediction(y, y - x @ beta, hat), brute, rtol=1e-10)

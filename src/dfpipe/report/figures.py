@@ -112,6 +112,35 @@ def field_map(x, y, shade, values: np.ndarray, label: str, title: str, cmap: str
     return png_bytes(fig)
 
 
+def map_frames(x, y, shade, frames: list[tuple[str, np.ndarray]], label: str, title: str,
+               cmap: str = "viridis") -> bytes:
+    """Several maps of one field (e.g. flow thickness at chosen times) on one colour scale."""
+    n = len(frames)
+    cols = min(n, 3)
+    rows = -(-n // cols)
+    ny, nx = shade.shape
+    w = 4.2
+    h = float(np.clip(w * ny / max(nx, 1), 1.2, 5.0))
+    fig, axes = plt.subplots(rows, cols, figsize=(w * cols, h * rows + 1.0), squeeze=False)
+    finite = [v[np.isfinite(v)] for _, v in frames]
+    vmax = max((float(f.max()) for f in finite if f.size), default=1.0) or 1.0
+    ext = extent_of(x, y)
+    im = None
+    for ax, (lab, v) in zip(axes.flat, frames):
+        ax.imshow(np.ma.masked_invalid(shade), cmap="gray", vmin=0, vmax=1, extent=ext, origin="upper")
+        shown = np.ma.masked_where(~(np.isfinite(v) & (v > 0)), v)
+        im = ax.imshow(shown, cmap=cmap, vmin=0, vmax=vmax, extent=ext, origin="upper", interpolation="nearest")
+        ax.set_title(lab, fontsize=9)
+        ax.set_aspect("equal")
+        ax.tick_params(labelsize=7)
+    for ax in list(axes.flat)[n:]:
+        ax.axis("off")
+    fig.suptitle(title)
+    if im is not None:
+        fig.colorbar(im, ax=axes.ravel().tolist(), label=label, shrink=0.8)
+    return png_bytes(fig)
+
+
 def time_series(time: np.ndarray, series: list[tuple[str, np.ndarray]], ylabel: str, title: str,
                 xlabel: str = "time since release t (s)") -> bytes:
     fig, ax = plt.subplots(figsize=(7, 3.6))

@@ -15,7 +15,11 @@ MAPS = (  # variable, title, colour map
     ("peak_flow_thickness", "peak flow thickness", "viridis"),
     ("peak_speed", "peak speed", "plasma"),
     ("erosion_depth", "erosion depth", "copper_r"),
+    ("peak_pressure", "peak dynamic pressure", "inferno"),
+    ("arrival_time", "arrival time", "viridis_r"),
 )
+REQUIRED_MAPS = ("peak_flow_thickness", "peak_speed", "erosion_depth")  # the others are shown when present
+FRAMES = 6  # flow-thickness snapshots shown
 VOLUMES = ("flow_volume", "eroded_volume", "outflow_volume")
 GAUGE_SERIES = ("gauge_discharge", "gauge_thickness", "gauge_speed")
 
@@ -58,8 +62,11 @@ def maps(ds, path, scene, grid, key, title) -> Section:
         section.figures.append(Figure(f"{slug(scene)}_{name}.png", png,
                                       f"{scene}: {what} ({name} in runout.nc) over the terrain hillshade; "
                                       "cells where it is zero are not coloured."))
+    frames = thickness_frames(ds, path, scene, grid)
+    if frames:
+        section.figures.append(frames)
     for name, what, _ in MAPS:
-        if name not in ds.variables:
+        if name in REQUIRED_MAPS and name not in ds.variables:
             section.notes.append(f"No {name} in runout.nc" + (" (the scene has no erodible bed)."
                                                                if name == "erosion_depth" else "."))
     rows = []
@@ -69,6 +76,21 @@ def maps(ds, path, scene, grid, key, title) -> Section:
                      int(np.count_nonzero(np.nan_to_num(v) > 0))])
     section.tables.append(Table("Peak values", ["map", "maximum", "unit", "cells > 0"], rows))
     return section
+
+
+def thickness_frames(ds, path, scene, grid: Grid | None) -> Figure | None:
+    """Flow thickness on (time, y, x) at up to six evenly spread output times."""
+    if "flow_thickness" not in ds.variables or ds["flow_thickness"].dims != ("time", "y", "x"):
+        return None
+    t = seconds(ds["time"].values)
+    picks = np.unique(np.linspace(0, len(t) - 1, min(len(t), FRAMES)).round().astype(int))
+    var = ds["flow_thickness"]
+    frames = [(f"t = {t[i]:.3g} s", readers.finite_or_error(var.values[i], path, "flow_thickness")) for i in picks]
+    g = map_grid(ds, path, grid, frames[0][1].shape)
+    png = figures.map_frames(g.x, g.y, g.shade, frames, label_of(var, "flow thickness"),
+                             f"{scene}: flow thickness at output times")
+    return Figure(f"{slug(scene)}_flow_thickness_frames.png", png,
+                  f"{scene}: flow thickness (flow_thickness in runout.nc) at {len(frames)} output times.")
 
 
 def volumes(ds, path, scene, key, title) -> Section:
@@ -86,10 +108,36 @@ def volumes(ds, path, scene, key, title) -> Section:
                  f"{scene}: volume against time ({', '.join(names)} in runout.nc).")
     rows = [[n, v[0], v[-1], float(np.max(v)), ds[n].attrs.get("units", "")] for n, v in series]
     tables = [Table("Volumes", ["series", "at start", "at end", "maximum", "unit"], rows)]
+    balance = volume_balance(ds, dict(series))
+    if balance:
+        tables.append(balance)
+    figs = [fig]
+    others = [n for n in series_vars(ds) if n not in names]
+    if others:
+        panels = [(label_of(ds[n], n), [("", readers.finite_or_error(ds[n].values, path, n))]) for n in others]
+        figs.append(Figure(f"{slug(scene)}_run_series.png", figures.panels(t, panels, f"{scene}: run diagnostics"),
+                           f"{scene}: other time series in runout.nc ({', '.join(others)})."))
     scalars = scalar_rows(ds)
     if scalars:
         tables.append(Table("Run summary (scalars in runout.nc)", ["variable", "value", "unit", "meaning"], scalars))
-    return Section(key=key, title=title, figures=[fig], tables=tables)
+    attrs = [[k, v] for k, v in ds.attrs.items() if k not in ("Conventions", "source", "title", "history")]
+    if attrs:
+        tables.append(Table("Run attributes (runout.nc)", ["attribute", "value"], attrs))
+    return Section(key=key, title=title, figures=figs, tables=tables)
+
+
+def volume_balance(ds, series: dict) -> Table | None:
+    """Flow + outflow − eroded against the released volume: what the solver should conserve."""
+    need = ("flow_volume", "outflow_volume", "eroded_volume")
+    v0 = ds.attrs.get("initial_volume")
+    if not all(n in series for n in need) or not isinstance(v0, (int, float, np.number)) or v0 <= 0:
+        return None
+    residual = series["flow_volume"] + series["outflow_volume"] - series["eroded_volume"] - float(v0)
+    worst = int(np.argmax(np.abs(residual)))
+    t = seconds(ds["time"].values)
+    return Table("Volume balance: flow + outflow − eroded − initial (initial_volume attribute)",
+                 ["initial volume (m3)", "largest |imbalance| (m3)", "relative to initial", "at time (s)"],
+                 [[float(v0), float(abs(residual[worst])), float(abs(residual[worst]) / v0), float(t[worst])]])
 
 
 def gauges(ds, path, scene, key, title) -> Section:
@@ -113,11 +161,12 @@ def gauges(ds, path, scene, key, title) -> Section:
     rows = []
     for i, g in enumerate(names):
         i_peak = int(np.argmax(q[i]))
-        row = [g, float(q[i, i_peak]), float(t[i_peak]), float(np.trapezoid(q[i], t))]
+        # Q_k is the mean over the interval before t_k, so the passed volume is Σ Q_k (t_k − t_k−1)
+        row = [g, float(q[i, i_peak]), float(t[i_peak]), float(np.sum(q[i, 1:] * np.diff(t)))]
         for n in ("gauge_thickness", "gauge_speed"):
             row.append(float(np.max(data[n][i])) if n in data else np.nan)
         rows.append(row + [float(width[i])])
-    table = Table("Gauge summary (passed volume = ∫Q dt, trapezoidal)",
+    table = Table("Gauge summary (passed volume = Σ Q Δt, Q the mean over each output interval)",
                   ["gauge", "peak discharge (m3/s)", "time of peak (s)", "passed volume (m3)",
                    "peak thickness (m)", "peak speed (m/s)", "width (m)"], rows)
     return Section(key=key, title=title, figures=[fig], tables=[table])

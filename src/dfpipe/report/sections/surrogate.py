@@ -84,6 +84,12 @@ def coefficient_table(path, where, name, model, m, chosen) -> Table:
                  [[lab, b, e, abs(b) / e if e else None] for lab, b, e in zip(labels, coef, se)])
 
 
+def loo_prediction(y: np.ndarray, residual: np.ndarray, leverage: np.ndarray) -> np.ndarray:
+    """Leave-one-out prediction of OLS, exact: y_i − e_i / (1 − h_ii); NaN where h_ii = 1."""
+    ok = leverage < 1.0 - 1e-9
+    return np.where(ok, y - residual / np.where(ok, 1.0 - leverage, 1.0), np.nan)
+
+
 def parity_figure(scene, path, name, rec, chosen) -> Figure | None:
     m = rec["models"][chosen]
     if "observed" not in rec or "fitted" not in m:
@@ -93,9 +99,7 @@ def parity_figure(scene, path, name, rec, chosen) -> Figure | None:
         raise InputError("observed and fitted differ in length", file=str(path), key=f"responses.{name}")
     loo = None
     if "residuals" in m and "leverage" in m:
-        e, h = np.asarray(m["residuals"], float), np.asarray(m["leverage"], float)
-        ok = h < 1.0 - 1e-9
-        loo = np.where(ok, y - e / np.where(ok, 1.0 - h, 1.0), np.nan)  # exact OLS leave-one-out prediction
+        loo = loo_prediction(y, np.asarray(m["residuals"], float), np.asarray(m["leverage"], float))
     png = figures.parity_and_residuals(y, fit, loo, f"{scene}: {name}, model {chosen}", "m2")
     return Figure(f"{slug(scene)}_surface_{slug(name)}.png", png,
                   f"{scene}: {name}, chosen model {chosen}: parity of the fit and of the leave-one-out prediction "
