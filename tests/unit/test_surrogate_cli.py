@@ -28,8 +28,8 @@ def q_all(tau, eta, h):
 
 
 def write_case(path, tau, eta, theta, h, drop=None):
-    ds = xr.Dataset({"overflow_volume": ((), q_all(tau, eta, h)), "overflow_volume_debris": ((), 0.3 * q_all(tau, eta, h)),
-                     "inflow_volume": ((), 0.2)},
+    q = q_all(tau, eta, h)
+    ds = xr.Dataset({"overflow_volume": ((), q), "overflow_volume_debris": ((), 0.3 * q), "inflow_volume": ((), 0.2)},
                     attrs={"tau_B": tau, "eta_B": eta, "slope_deg": theta, "water_level": h})
     if drop:
         ds = ds.drop_vars(drop)

@@ -20,7 +20,8 @@ def add_parser(subparsers) -> None:
 
     d = sub.add_parser("design", help="write the design table (one row per reservoir case)")
     d.add_argument("--config", required=True, action="append", metavar="STUDY.yaml", help=CONFIG_HELP)
-    d.add_argument("-o", "--output", required=True, help="design CSV (tau_B Pa, eta_B Pa s, slope_deg, water_level m, case)")
+    d.add_argument("-o", "--output", required=True,
+                   help="design CSV (tau_B Pa, eta_B Pa s, slope_deg, water_level m, case)")
     add_common(d)
     d.set_defaults(func=run)
 
@@ -35,7 +36,8 @@ def add_parser(subparsers) -> None:
     c = sub.add_parser("capture", help="Monte Carlo capture rates per water level on the fitted surfaces")
     c.add_argument("surfaces", help="surfaces JSON from 'dfpipe surrogate fit'")
     c.add_argument("--parameters", default=None,
-                   help="rheology parameters.nc (joint samples of C_v, tau_y, eta_B); default the config's distributions")
+                   help="rheology parameters.nc (joint samples of C_v, tau_y, eta_B); "
+                   "default the config's distributions")
     c.add_argument("--config", required=True, action="append", metavar="STUDY.yaml", help=CONFIG_HELP)
     c.add_argument("-o", "--output", required=True, help="capture netCDF")
     c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
