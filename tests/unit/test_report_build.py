@@ -275,7 +275,7 @@ def test_case_sections_and_provenance(built):
     assert p.images["demo-runout-maps"] == 4  # three peak maps and the thickness frames
     assert p.images["demo-runout-volumes"] == 2  # volumes and the other run series
     case = "demo-reservoir-taub3_etab0-01_theta10_h0-11"
-    assert p.images.get(case, 0) == 2  # snapshots and loads/overflow series
+    assert p.images.get(case, 0) == 1  # snapshots above the loads/overflow series
     assert p.tables.get("provenance", 0) >= 3  # files, software, wall times
     assert p.png_ok
     for pkg in ("numpy", "numba", "scipy", "xarray", "rasterio", "snakemake", "python", "dfpipe"):

@@ -172,27 +172,36 @@ def panels(time: np.ndarray, panels_: list[tuple[str, list[tuple[str, np.ndarray
     return png_bytes(fig)
 
 
-def particles(snapshots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], title: str,
-              walls: tuple[np.ndarray, np.ndarray] | None = None) -> bytes:
-    """Particle snapshots ``(label, x, z, kind)``; kind 0 water, 1 debris, other values walls."""
-    n = len(snapshots)
-    cols = min(n, 3)
-    rows = -(-n // cols)
-    fig, axes = plt.subplots(rows, cols, figsize=(3.6 * cols, 2.6 * rows), squeeze=False)
+def case_overview(shots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], time: np.ndarray | None,
+                  panels_: list[tuple[str, list[tuple[str, np.ndarray]]]], title: str) -> bytes:
+    """One reservoir case: a row of particle snapshots above stacked time-series panels."""
+    cols = max(1, min(len(shots), 3))
+    rows = (1 if shots else 0) + len(panels_)
+    fig = plt.figure(figsize=(10, 2.8 * (1 if shots else 0) + 1.9 * len(panels_) + 0.6))
+    gs = fig.add_gridspec(max(rows, 1), cols, height_ratios=([1.5] if shots else []) + [1.0] * len(panels_))
     colours = np.array(["tab:blue", "saddlebrown", "0.5"])
-    for ax, (label, px, pz, kind) in zip(axes.flat, snapshots):
-        k = np.clip(np.asarray(kind, dtype=int), 0, 2)
-        ax.scatter(px, pz, s=1.0, c=colours[k], linewidths=0)
-        if walls is not None:
-            ax.plot(walls[0], walls[1], color="k", lw=1)
+    for j, (label, px, pz, kind) in enumerate(shots[:cols]):
+        ax = fig.add_subplot(gs[0, j])
+        ax.scatter(px, pz, s=1.0, c=colours[np.clip(np.asarray(kind, dtype=int), 0, 2)], linewidths=0)
         ax.set_title(label, fontsize=9)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
-    for ax in list(axes.flat)[n:]:
-        ax.axis("off")
+    first = 1 if shots else 0
+    share = None
+    for i, (ylabel, series) in enumerate(panels_):
+        ax = fig.add_subplot(gs[first + i, :], sharex=share)
+        share = share or ax
+        for label, values in series:
+            ax.plot(time, values, label=label)
+        ax.set_ylabel(ylabel, fontsize=8)
+        ax.grid(alpha=0.3)
+        if i == len(panels_) - 1:
+            ax.set_xlabel("time t (s)")
     fig.suptitle(title)
-    fig.legend(handles=[Patch(color="tab:blue", label="water"), Patch(color="saddlebrown", label="debris"),
-                        Patch(color="0.5", label="wall")], loc="lower center", ncol=3, fontsize=8)
+    if shots:
+        fig.legend(handles=[Patch(color="tab:blue", label="water"), Patch(color="saddlebrown", label="debris"),
+                            Patch(color="0.5", label="wall")], loc="upper right", ncol=3, fontsize=8)
+    fig.tight_layout()
     return png_bytes(fig)
 
 

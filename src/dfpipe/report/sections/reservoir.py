@@ -61,45 +61,43 @@ def case_section(scene, path, ds) -> Section:
     key = f"{slug(scene)}-reservoir-{slug(path.stem)}"
     factors = ", ".join(f"{f} = {ds.attrs[f]:.4g}" for f in FACTORS if isinstance(ds.attrs.get(f), (int, float)))
     section = Section(key=key, title=f"Case {path.stem}", level=4, notes=[factors] if factors else [])
-    snap = snapshot_figure(scene, path, ds)
-    if snap:
-        section.figures.append(snap)
-    else:
+    shots = snapshots(path, ds)
+    panels, names, time = [], [], None
+    if "time" in ds.coords:
+        series = series_vars(ds)
+        names = [n for n in series if "load" in n] + [n for n in series if "overflow" in n or "discharge" in n]
+        panels = [(label_of(ds[n], n), [("", readers.finite_or_error(ds[n].values, path, n))]) for n in names]
+        time = seconds(ds["time"].values)
+    if shots or panels:
+        png = figures.case_overview(shots, time, panels, f"{scene} {path.stem}")
+        what = (["particle snapshots (water blue, debris brown, walls grey)"] if shots else []) + (
+            [f"dam loads and overflow against time ({', '.join(names)})"] if panels else [])
+        section.figures.append(Figure(f"{slug(scene)}_{slug(path.stem)}.png", png, f"{path.stem}: " + "; ".join(what) + "."))
+    if not shots:
         for png_path in sorted(path.parent.glob(f"{path.stem}*.png")):
             section.figures.append(Figure(f"{slug(scene)}_{png_path.name}", readers.png(png_path),
                                           f"{path.stem}: {png_path.stem} (reservoir stage figure)"))
-    if "time" in ds.coords:
-        names = series_vars(ds)
-        loads = [n for n in names if "load" in n]
-        flows = [n for n in names if "overflow" in n or "discharge" in n]
-        panels = [(label_of(ds[n], n), [("", readers.finite_or_error(ds[n].values, path, n))]) for n in loads + flows]
-        if panels:
-            png = figures.panels(seconds(ds["time"].values), panels, f"{scene} {path.stem}: loads and overflow")
-            section.figures.append(Figure(f"{slug(scene)}_{slug(path.stem)}_series.png", png,
-                                          f"{path.stem}: dam loads and overflow against time ({', '.join(loads + flows)})."))
     if not section.figures:
         section.notes.append("No snapshots or time series in this case file.")
     return section
 
 
-def snapshot_figure(scene, path, ds) -> Figure | None:
-    """Particle positions at snapshot times: variables on (snapshot, particle)."""
+def snapshots(path, ds) -> list:
+    """Up to three particle snapshots ``(label, x, z, kind)`` from variables on (snapshot, particle)."""
     names = {n for n, v in ds.data_vars.items() if SNAPSHOT_DIM in v.dims}
     px = next((n for n in ("snapshot_x", "particle_x") if n in names), None)
     pz = next((n for n in ("snapshot_z", "snapshot_y", "particle_z", "particle_y") if n in names), None)
     if not (px and pz):
-        return None
+        return []
     kind_name = next((n for n in ("snapshot_kind", "snapshot_phase", "particle_kind", "particle_phase") if n in names), None)
     times = seconds(ds[SNAPSHOT_DIM].values) if SNAPSHOT_DIM in ds.coords else np.arange(ds.sizes[SNAPSHOT_DIM])
     x, z = ds[px].values, ds[pz].values
     kind = ds[kind_name].values if kind_name else np.ones_like(x)
     if kind.ndim == 1:
         kind = np.broadcast_to(kind, x.shape)
-    picks = np.unique(np.linspace(0, len(times) - 1, min(len(times), 6)).round().astype(int))
+    picks = np.unique(np.linspace(0, len(times) - 1, min(len(times), 3)).round().astype(int))
     shots = []
     for i in picks:
         ok = np.isfinite(x[i]) & np.isfinite(z[i])
         shots.append((f"t = {times[i]:.3g} s", x[i][ok], z[i][ok], kind[i][ok]))
-    png = figures.particles(shots, f"{scene} {path.stem}: particle snapshots")
-    return Figure(f"{slug(scene)}_{slug(path.stem)}_snapshots.png", png,
-                  f"{path.stem}: particle positions at snapshot times (water blue, debris brown, walls grey).")
+    return shots

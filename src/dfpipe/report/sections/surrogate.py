@@ -132,9 +132,6 @@ def capture(study: Study, scene: str) -> Section:
                                       f"{scene}: histogram and empirical CDF of {RATES[rate]} per water level "
                                       f"({values.shape[1]} Monte Carlo samples each)."))
         section.tables.append(statistics_table(ds, rate, levels))
-    for png in sorted(study.scene_dir(scene).glob("**/capture_rate*.png")):
-        section.figures.append(Figure(f"{slug(scene)}_stage_{png.name}", readers.png(study.use(png)),
-                                      f"{scene}: capture stage figure {png.name}."))
     if summary.is_file():
         import yaml
 
