@@ -107,9 +107,9 @@ def test_joint_resampling_keeps_the_correlation_of_the_rheology_samples():
               "eta_B": 1e-3 * np.exp(23 * cv) * rng.lognormal(0, 0.3, cv.size)}
     box = {"tau_B": [3, 60], "eta_B": [0.01, 10]}
     u = montecarlo.uniforms(2 ** 15, 1, "sobol", 1)
-    tau, eta, inside = montecarlo.sample_joint(u, params, box)
+    tau, eta, inside, used = montecarlo.sample_joint(u, params, box)
     keep = (params["tau_y"] >= 3) & (params["tau_y"] <= 60) & (params["eta_B"] >= 0.01) & (params["eta_B"] <= 10)
-    assert inside == pytest.approx(keep.mean())
+    assert inside == pytest.approx(keep.mean()) and used == keep.sum()
     rho_source = stats.spearmanr(params["tau_y"][keep], params["eta_B"][keep])[0]
     assert rho_source > 0.5
     assert stats.spearmanr(tau, eta)[0] == pytest.approx(rho_source, abs=0.02)

@@ -82,6 +82,9 @@ def test_design_fit_capture_chain(study):
 def test_capture_from_rheology_parameters(study, tmp_path):
     tmp, cfg, cases = study
     main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    doc = yaml.safe_load(open(cfg))
+    doc["capture"]["thresholds"] = [0.55, 0.65, 0.7]  # inside the range of C here
+    open(cfg, "w").write(yaml.safe_dump(doc))
     cv = np.linspace(0.2, 0.4, 400)
     xr.Dataset({"C_v": ("sample", cv), "tau_y": ("sample", 3 * np.exp(14 * (cv - 0.2))),
                 "eta_B": ("sample", 0.01 * np.exp(17 * (cv - 0.2)))}).to_netcdf(tmp / "parameters.nc")
@@ -90,6 +93,12 @@ def test_capture_from_rheology_parameters(study, tmp_path):
     with xr.open_dataset(tmp / "capture.nc") as ds:
         assert ds["tau_B"].min() >= 3 and ds["eta_B"].max() <= 0.3
         assert "parameters.nc" in ds.attrs["source"]
+        # 4096 draws resample 400 joint pairs: the intervals are those of 400 samples, not 4096
+        assert ds.attrs["effective_samples"] == 400
+        p = ds["capture_rate_exceedance"].values
+        lo, hi = ds["capture_rate_exceedance_ci_low"].values, ds["capture_rate_exceedance_ci_high"].values
+        mid = (p > 0.2) & (p < 0.8)
+        assert mid.any() and np.all(hi[mid] - lo[mid] > 2 * 1.9 * np.sqrt(p[mid] * (1 - p[mid]) / 400))
 
 
 def test_bad_case_file_names_file_and_key_and_writes_nothing(study, capsys):

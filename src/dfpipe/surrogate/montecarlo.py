@@ -121,7 +121,7 @@ def sample_joint(u: np.ndarray, params: dict, box: dict | None, file: str | None
     The samples are ordered by C_v (their common driver; by tau_y without it) and
     picked by index floor(u * M), so the quasi-random u stratify along C_v.
     With a box, only samples inside it are kept (conditioning on the box).
-    Returns (tau_B, eta_B, fraction of the joint samples inside the box).
+    Returns (tau_B, eta_B, fraction of the joint samples inside the box, number of samples used).
     """
     tau, eta = params["tau_y"], params["eta_B"]
     keep = np.ones(tau.size, dtype=bool)
@@ -135,7 +135,7 @@ def sample_joint(u: np.ndarray, params: dict, box: dict | None, file: str | None
     order = np.argsort(order_by, kind="stable")
     tau_k, eta_k = tau[keep][order], eta[keep][order]
     idx = np.minimum((u[:, 0] * tau_k.size).astype(np.int64), tau_k.size - 1)
-    return tau_k[idx], eta_k[idx], float(keep.mean())
+    return tau_k[idx], eta_k[idx], float(keep.mean()), int(tau_k.size)
 
 
 def wilson_interval(k: np.ndarray, n: int, confidence: float) -> tuple[np.ndarray, np.ndarray]:
@@ -148,12 +148,17 @@ def wilson_interval(k: np.ndarray, n: int, confidence: float) -> tuple[np.ndarra
     return np.clip(centre - half, 0.0, 1.0), np.clip(centre + half, 0.0, 1.0)
 
 
-def rate_statistics(c: np.ndarray, quantiles, thresholds, confidence: float, edges, cdf_x) -> dict:
-    """Mean, sd, quantiles, exceedance P(C >= t) with Wilson CI, histogram and CDF of one sample."""
+def rate_statistics(c: np.ndarray, quantiles, thresholds, confidence: float, edges, cdf_x,
+                    n_eff: int | None = None) -> dict:
+    """Mean, sd, quantiles, exceedance P(C >= t) with Wilson CI, histogram and CDF of one sample.
+
+    n_eff: sample size behind the interval (fewer than c.size when c resamples a finite set).
+    """
     n = c.size
     srt = np.sort(c)
     k = n - np.searchsorted(srt, np.asarray(thresholds, dtype=float), side="left")
-    lo, hi = wilson_interval(k, n, confidence)
+    n_eff = n if n_eff is None else min(n, n_eff)
+    lo, hi = wilson_interval(k * (n_eff / n), n_eff, confidence)
     return {
         "mean": float(c.mean()), "std": float(c.std(ddof=1)),
         "quantile": np.quantile(srt, quantiles),
@@ -164,7 +169,7 @@ def rate_statistics(c: np.ndarray, quantiles, thresholds, confidence: float, edg
     }
 
 
-def check_finding(levels: np.ndarray, rates: np.ndarray, confidence: float) -> dict:
+def check_finding(levels: np.ndarray, rates: np.ndarray, confidence: float, n_eff: int | None = None) -> dict:
     """Does a lower water level give a higher capture rate? Paired differences between adjacent levels.
 
     rates: (L, N) with the same samples at every level. 'holds' if every adjacent
@@ -180,7 +185,7 @@ def check_finding(levels: np.ndarray, rates: np.ndarray, confidence: float) -> d
     for a, b in zip(order[:-1], order[1:]):
         d = rates[a] - rates[b]
         mean = float(d.mean())
-        half = float(z * d.std(ddof=1) / math.sqrt(d.size))
+        half = float(z * d.std(ddof=1) / math.sqrt(min(d.size, n_eff or d.size)))
         pairs.append({"water_level_low": float(levels[a]), "water_level_high": float(levels[b]),
                       "mean_difference": mean, "ci": [mean - half, mean + half],
                       "fraction_of_samples_higher_at_low_level": float(np.mean(d > 0))})
@@ -241,12 +246,17 @@ def run(surfaces: dict, cfg: dict, parameters: dict | None = None, config_file: 
         log.warning("inflow_volume varies by %.1f %% between cases; Q_in is their mean", 100 * spread)
     if parameters is not None:
         u = uniforms(mc["samples"], 1, mc["sampler"], mc["seed"])
-        tau, eta, inside = sample_joint(u, parameters, box, parameters_file)
+        # resampling M joint samples carries no more information than M draws: intervals use M
+        tau, eta, inside, n_eff = sample_joint(u, parameters, box, parameters_file)
         source = f"joint samples of {parameters_file or 'the rheology parameters'} ({parameters['tau_y'].size})"
     else:
         u = uniforms(mc["samples"], 2, mc["sampler"], mc["seed"])
         tau, eta, inside = sample_marginals(u, mc["distributions"], box, config_file)
+        n_eff = tau.size
         source = "independent marginals from capture.montecarlo.distributions"
+    if inside < 0.9:
+        log.warning("%.1f %% of the (tau_B, eta_B) distribution lies outside the design box and is cut off; "
+                    "the capture rates are conditional on the box (widen the design to cover it)", 100 * (1 - inside))
     n = tau.size
     keys = {"tau_B": f"{_KEY}.distributions.tau_B" if parameters is None else "tau_y",
             "eta_B": f"{_KEY}.distributions.eta_B" if parameters is None else "eta_B",
@@ -270,7 +280,7 @@ def run(surfaces: dict, cfg: dict, parameters: dict | None = None, config_file: 
         q = np.maximum(q, 0.0)
         arrays[response] = q
         arrays[rate] = 1.0 - q / q_in
-    meta = {"samples": n, "sampler": mc["sampler"], "seed": mc["seed"], "slope_deg": float(mc["slope_deg"]),
+    meta = {"samples": n, "effective_samples": int(n_eff), "sampler": mc["sampler"], "seed": mc["seed"], "slope_deg": float(mc["slope_deg"]),
             "inflow_volume": q_in, "source": source, "truncated_to_box": box is not None,
             "probability_inside_box": inside, "allow_extrapolation": allow,
             "chosen_models": {r: surfaces["responses"][r]["chosen"] for r in RATES.values()},
@@ -287,7 +297,8 @@ def _summarise(arrays: dict, cfg: dict, meta: dict) -> dict:
         c = arrays[rate]
         edges = _edges(c, int(cfg["bins"]))
         cdf_x = np.linspace(edges[0], edges[-1], 201)
-        per_level = [rate_statistics(c[i], cfg["quantiles"], cfg["thresholds"], conf, edges, cdf_x)
+        per_level = [rate_statistics(c[i], cfg["quantiles"], cfg["thresholds"], conf, edges, cdf_x,
+                                     meta["effective_samples"])
                      for i in range(levels.size)]
         arrays[f"{rate}_bin_edges"] = edges
         arrays[f"{rate}_cdf_x"] = cdf_x
@@ -303,7 +314,7 @@ def _summarise(arrays: dict, cfg: dict, meta: dict) -> dict:
                 "fraction_below_0": s["fraction_below_0"],
                 "overflow_clipped_to_0": float(arrays[f"{response}_clipped_fraction"][i]),
             } for i, (h, s) in enumerate(zip(levels, per_level))}
-        summary["finding"][rate] = check_finding(levels, c, conf)
+        summary["finding"][rate] = check_finding(levels, c, conf, meta["effective_samples"])
     debris = summary["finding"]["capture_rate_debris"]["verdict"]
     on_cases = meta.get("cases_check")
     cases_text = "" if not on_cases else (
@@ -353,7 +364,8 @@ def to_dataset(arrays: dict, summary: dict):
     ds.attrs.update({
         "Conventions": "CF-1.8", "title": "Monte Carlo capture rates on the response surfaces",
         "inflow_volume_m2": meta["inflow_volume"], "slope_deg": meta["slope_deg"], "sampler": meta["sampler"],
-        "seed": meta["seed"], "samples": meta["samples"], "source": meta["source"],
+        "seed": meta["seed"], "samples": meta["samples"], "effective_samples": meta["effective_samples"],
+        "source": meta["source"],
         "truncated_to_box": int(meta["truncated_to_box"]), "probability_inside_box": meta["probability_inside_box"],
         "chosen_models": json.dumps(meta["chosen_models"]), "confidence": summary["confidence"],
         "finding": summary["finding"]["statement"],
