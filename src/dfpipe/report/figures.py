@@ -195,6 +195,7 @@ def case_overview(shots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], t
             ax.plot(time, values, label=label)
         ax.set_ylabel(ylabel, fontsize=8)
         ax.grid(alpha=0.3)
+        ax.legend(fontsize=7, loc="best")
         if i == len(panels_) - 1:
             ax.set_xlabel("time t (s)")
     fig.suptitle(title)

@@ -65,8 +65,14 @@ def case_section(scene, path, ds) -> Section:
     panels, names, time = [], [], None
     if "time" in ds.coords:
         series = series_vars(ds)
-        names = [n for n in series if "load" in n] + [n for n in series if "overflow" in n or "discharge" in n]
-        panels = [(label_of(ds[n], n), [("", readers.finite_or_error(ds[n].values, path, n))]) for n in names]
+        loads = [n for n in series if "load" in n]
+        flows = [n for n in series if n not in loads and ("overflow" in n or "discharge" in n)]
+        names = loads + flows
+        for group, what in ((loads, "load"), (flows, "overflow")):
+            if group:
+                unit = ds[group[0]].attrs.get("units", "")
+                panels.append((f"{what} ({unit})" if unit else what,
+                               [(n, readers.finite_or_error(ds[n].values, path, n)) for n in group]))
         time = seconds(ds["time"].values)
     if shots or panels:
         png = figures.case_overview(shots, time, panels, f"{scene} {path.stem}")
