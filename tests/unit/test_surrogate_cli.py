@@ -135,3 +135,33 @@ def test_several_config_files_merge_like_snakemake(study):
     design = pd.read_csv(tmp / "d.csv")
     # the override replaces the water-level list and keeps every other key of the first file
     assert len(design) == 4 and set(design["water_level"]) == {0.11} and set(design["tau_B"]) == {3, 60}
+
+
+@pytest.mark.parametrize("fault, key", [("attr", "water_level"), ("nan", "overflow_volume"),
+                                        ("negative", "inflow_volume"), ("duplicate", "tau_B")])
+def test_each_bad_case_file_is_named(study, capsys, fault, key):
+    tmp, cfg, cases = study
+    with xr.open_dataset(cases[1]) as src, xr.open_dataset(cases[0]) as first:
+        ds, first_attrs = src.load(), dict(first.attrs)
+    if fault == "attr":
+        del ds.attrs["water_level"]
+    elif fault == "nan":
+        ds["overflow_volume"] = ((), np.nan)
+    elif fault == "negative":
+        ds["inflow_volume"] = ((), -1.0)
+    else:
+        ds.attrs.update(first_attrs)
+    ds.to_netcdf(cases[1])
+    assert main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"{cases[1]}: {key}" in err and not (tmp / "surfaces.json").exists()
+
+
+def test_bad_parameters_file_is_named(study, capsys):
+    tmp, cfg, cases = study
+    main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    bad = tmp / "parameters.nc"
+    xr.Dataset({"tau_y": ("sample", [10.0, np.nan])}).to_netcdf(bad)
+    assert main(["surrogate", "capture", str(tmp / "surfaces.json"), "--parameters", str(bad), "--config", cfg,
+                 "-o", str(tmp / "capture.nc")]) == 2
+    assert f"{bad}: tau_y" in capsys.readouterr().err and not (tmp / "capture.nc").exists()
