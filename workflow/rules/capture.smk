@@ -35,7 +35,7 @@ def capture_case_files(wildcards):
 
 def capture_parameters(wildcards):
     """The rheology stage's joint samples, when the study has a rheology block."""
-    return {"parameters": "results/rheology/parameters.nc"} if config.get("rheology") is not None else {}
+    return {"parameters": "results/rheology/parameters.nc"} if config.get("rheology") else {}
 
 
 if CAPTURE:
