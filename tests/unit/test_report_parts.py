@@ -53,6 +53,8 @@ def test_benchmark_columns_are_recognised_by_name():
     assert time_col == "wall_time_s" and errors == ["l2_error", "rel_err_mass"] and case == "case"
     errors, time_col, case = columns(pd.DataFrame({"scheme": ["x"], "runtime": [2.0], "max_error": [1.0]}))
     assert (errors, time_col, case) == (["max_error"], "runtime", "scheme")
+    df = pd.DataFrame({"nodes": [4], "max_rel_error_omega": [0.03], "time_per_inversion_us": [3.0], "x rms": [0.1]})
+    assert columns(df) == (["max_rel_error_omega", "x rms"], "time_per_inversion_us", None)
 
 
 def test_config_merge_is_deep_and_later_wins():

@@ -277,11 +277,11 @@ def distributions(samples: list[tuple[str, np.ndarray]], xlabel: str, title: str
 
 
 def error_vs_time(lines: list[tuple[str, np.ndarray, np.ndarray]], xlabel: str, ylabel: str, title: str) -> bytes:
-    """Error against wall time, log-log, one line per case (points joined in time order)."""
+    """Error against wall time, log-log, one line per case (points joined in table order, i.e. by resolution:
+    a noisy wall time at small sizes would zigzag a line sorted by time)."""
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for label, t, err in lines:
-        order = np.argsort(t)
-        ax.loglog(t[order], err[order], "o-", label=label)
+        ax.loglog(t, err, "o-", label=label)
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)

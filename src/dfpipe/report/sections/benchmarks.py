@@ -1,9 +1,11 @@
 """Benchmarks section: every solver's error-against-run-time table and log-log plot.
 
 Each ``benchmarks/results/*.csv`` is one table. Columns are recognised by name:
-error columns contain ``err``; the run-time column contains ``wall`` (else
-``runtime``/``run_time``/``elapsed``/``time_s``/``seconds``); the case column is
-``case`` (else ``name``, ``scheme``, ``method``, ``solver``, else the first text column).
+error columns contain ``err`` or ``rms``; the run-time column contains ``wall``
+(else ``time``, ``elapsed``, ``seconds``); the case column is ``case`` (else
+``name``, ``scheme``, ``method``, ``solver``, ``sampler``, else the first text column).
+With a case column each error column gets a plot with one line per case; without
+one, a single plot has one line per error column.
 """
 
 from __future__ import annotations
@@ -17,8 +19,9 @@ from dfpipe.report.html import Figure, Section, absent, slug
 from dfpipe.report.sections.tables import frame
 from dfpipe.report.study import Study
 
-TIME_PATTERNS = (r"wall", r"run_?time", r"elapsed", r"time_s$", r"seconds", r"cpu_?time")
-CASE_NAMES = ("case", "name", "scheme", "method", "solver", "benchmark")
+TIME_PATTERNS = (r"wall", r"time", r"elapsed", r"seconds")
+ERROR_PATTERN = r"err|rms"
+CASE_NAMES = ("case", "name", "scheme", "method", "solver", "sampler", "benchmark")
 MAX_ERROR_PLOTS = 3
 
 
@@ -47,7 +50,7 @@ def columns(df) -> tuple[list[str], str | None, str | None]:
         time_col = next((c for c in cols if re.search(pat, c, re.I) and numeric(df, c)), None)
         if time_col:
             break
-    errors = [c for c in cols if re.search("err", c, re.I) and numeric(df, c) and c != time_col]
+    errors = [c for c in cols if re.search(ERROR_PATTERN, c, re.I) and numeric(df, c) and c != time_col]
     case = next((c for c in cols if c.lower() in CASE_NAMES), None)
     if case is None:
         case = next((c for c in cols if not numeric(df, c)), None)
@@ -59,21 +62,26 @@ def table_section(study: Study, path) -> Section:
     section = Section(key=f"benchmark-{slug(path.stem)}", title=path.stem, level=3)
     errors, time_col, case = columns(df)
     if errors and time_col:
-        groups = [(str(k), g) for k, g in df.groupby(case, sort=False)] if case else [(path.stem, df)]
-        for err in errors[:MAX_ERROR_PLOTS]:
+        if case:
+            groups = [(str(k), g) for k, g in df.groupby(case, sort=False)]
+            plots = [(err, [(label, g, err) for label, g in groups]) for err in errors[:MAX_ERROR_PLOTS]]
+        else:
+            plots = [("error", [(err, df, err) for err in errors])]
+        for ylabel, spec in plots:
             lines = []
-            for label, g in groups:
+            for label, g, err in spec:
                 t, e = g[time_col].to_numpy(float), g[err].to_numpy(float)
                 ok = np.isfinite(t) & np.isfinite(e) & (t > 0) & (e > 0)
                 if ok.any():
                     lines.append((label, t[ok], e[ok]))
             if lines:
-                png = figures.error_vs_time(lines, f"{time_col}", err, f"{path.stem}: {err} against {time_col}")
-                section.figures.append(Figure(f"benchmark_{slug(path.stem)}_{slug(err)}.png", png,
-                                              f"{path.stem}: {err} against {time_col} (log-log), one line per "
-                                              f"{case or 'table'}; points with zero error are not drawn."))
+                png = figures.error_vs_time(lines, time_col, ylabel, f"{path.stem}: {ylabel} against {time_col}")
+                per = f"one line per {case}" if case else "one line per error column"
+                section.figures.append(Figure(f"benchmark_{slug(path.stem)}_{slug(ylabel)}.png", png,
+                                              f"{path.stem}: {ylabel} against {time_col} (log-log), {per}; "
+                                              "points with zero error are not drawn."))
     else:
-        section.notes.append("No error and run-time columns recognised (names containing 'err' and 'wall'); "
-                             "table only.")
+        section.notes.append("No error and run-time columns recognised (names containing 'err' or 'rms', and "
+                             "'wall' or 'time'); table only.")
     section.tables.append(frame(df, f"{path.name}"))
     return section
