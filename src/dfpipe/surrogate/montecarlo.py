@@ -235,15 +235,40 @@ def run(surfaces: dict, cfg: dict, parameters: dict | None = None, config_file: 
     cfg is the validated capture block.
     """
     mc = cfg["montecarlo"]
-    allow = bool(cfg.get("allow_extrapolation", False))
     box = surfaces["design_box"] if mc.get("truncate_to_box", True) else None
     levels = np.asarray(mc.get("water_levels") or cfg["design"]["factors"]["water_level"], dtype=float)
+    q_in = _inflow(surfaces)
+    tau, eta, inside, n_eff, source = _draw(mc, box, parameters, config_file, parameters_file)
+    arrays = {"tau_B": tau, "eta_B": eta, "water_level": levels}
+    for rate, response in RATES.items():
+        q = _overflow(surfaces, response, tau, eta, float(mc["slope_deg"]), levels, cfg, parameters is None,
+                      config_file, parameters_file)
+        arrays[f"{response}_clipped_fraction"] = np.mean(q < 0.0, axis=1)
+        q = np.maximum(q, 0.0)  # a negative overflow volume is a surface artefact
+        arrays[response] = q
+        arrays[rate] = 1.0 - q / q_in
+    meta = {"samples": tau.size, "effective_samples": int(n_eff), "sampler": mc["sampler"], "seed": mc["seed"],
+            "slope_deg": float(mc["slope_deg"]), "inflow_volume": q_in, "source": source,
+            "truncated_to_box": box is not None, "probability_inside_box": inside,
+            "allow_extrapolation": bool(cfg.get("allow_extrapolation", False)),
+            "chosen_models": {r: surfaces["responses"][r]["chosen"] for r in RATES.values()},
+            "cases_check": check_finding_on_cases(surfaces["cases"]) if "cases" in surfaces else None}
+    return arrays, _summarise(arrays, cfg, meta)
+
+
+def _inflow(surfaces: dict) -> float:
+    """Q_in: the mean debris inflow volume of the cases."""
     q_in = surfaces["inflow_volume"]["mean"]
     if not q_in > 0:
         raise InputError("the reservoir cases have no debris inflow (inflow_volume <= 0)", key="inflow_volume")
     spread = surfaces["inflow_volume"].get("relative_spread") or 0.0
     if spread > 0.05:
         log.warning("inflow_volume varies by %.1f %% between cases; Q_in is their mean", 100 * spread)
+    return q_in
+
+
+def _draw(mc: dict, box, parameters, config_file, parameters_file):
+    """(tau_B, eta_B) samples, probability inside the box, effective sample count, source text."""
     if parameters is not None:
         u = uniforms(mc["samples"], 1, mc["sampler"], mc["seed"])
         # resampling M joint samples carries no more information than M draws: intervals use M
@@ -257,35 +282,28 @@ def run(surfaces: dict, cfg: dict, parameters: dict | None = None, config_file: 
     if inside < 0.9:
         log.warning("%.1f %% of the (tau_B, eta_B) distribution lies outside the design box and is cut off; "
                     "the capture rates are conditional on the box (widen the design to cover it)", 100 * (1 - inside))
-    n = tau.size
-    keys = {"tau_B": f"{_KEY}.distributions.tau_B" if parameters is None else "tau_y",
-            "eta_B": f"{_KEY}.distributions.eta_B" if parameters is None else "eta_B",
+    return tau, eta, inside, n_eff, source
+
+
+def _overflow(surfaces, response, tau, eta, slope, levels, cfg, from_config, config_file, parameters_file):
+    """Surface prediction (water_level, sample); an evaluation outside the box names the config key."""
+    keys = {"tau_B": f"{_KEY}.distributions.tau_B" if from_config else "tau_y",
+            "eta_B": f"{_KEY}.distributions.eta_B" if from_config else "eta_B",
             "slope_deg": f"{_KEY}.slope_deg", "water_level": f"{_KEY}.water_levels"}
-    key_file = config_file if parameters is None else parameters_file
-    arrays = {"tau_B": tau, "eta_B": eta, "water_level": levels}
-    for rate, response in RATES.items():
-        q = np.empty((levels.size, n))
-        for i, h in enumerate(levels):
-            pts = {"tau_B": tau, "eta_B": eta, "slope_deg": np.full(n, float(mc["slope_deg"])),
-                   "water_level": np.full(n, h)}
-            try:
-                q[i] = evaluate(surfaces, response, pts, allow, keys=keys, file=key_file)
-            except InputError as exc:
-                if exc.key in (keys["slope_deg"], keys["water_level"]):
-                    exc = InputError(exc.message, file=config_file, key=exc.key)
-                raise exc from None
-        if not np.all(np.isfinite(q)):
-            raise InputError(f"the {response} surface gave non-finite values", key=response)
-        arrays[f"{response}_clipped_fraction"] = np.mean(q < 0.0, axis=1)
-        q = np.maximum(q, 0.0)
-        arrays[response] = q
-        arrays[rate] = 1.0 - q / q_in
-    meta = {"samples": n, "effective_samples": int(n_eff), "sampler": mc["sampler"], "seed": mc["seed"], "slope_deg": float(mc["slope_deg"]),
-            "inflow_volume": q_in, "source": source, "truncated_to_box": box is not None,
-            "probability_inside_box": inside, "allow_extrapolation": allow,
-            "chosen_models": {r: surfaces["responses"][r]["chosen"] for r in RATES.values()},
-            "cases_check": check_finding_on_cases(surfaces["cases"]) if "cases" in surfaces else None}
-    return arrays, _summarise(arrays, cfg, meta)
+    allow = bool(cfg.get("allow_extrapolation", False))
+    q = np.empty((levels.size, tau.size))
+    for i, h in enumerate(levels):
+        pts = {"tau_B": tau, "eta_B": eta, "slope_deg": np.full(tau.size, slope), "water_level": np.full(tau.size, h)}
+        try:
+            q[i] = evaluate(surfaces, response, pts, allow, keys=keys,
+                            file=config_file if from_config else parameters_file)
+        except InputError as exc:
+            if exc.key in (keys["slope_deg"], keys["water_level"]):
+                raise InputError(exc.message, file=config_file, key=exc.key) from None
+            raise
+    if not np.all(np.isfinite(q)):
+        raise InputError(f"the {response} surface gave non-finite values", key=response)
+    return q
 
 
 def _summarise(arrays: dict, cfg: dict, meta: dict) -> dict:
