@@ -20,7 +20,7 @@ import numpy as np
 from scipy import stats
 
 from dfpipe.scene import validate
-from dfpipe.surrogate import montecarlo
+from dfpipe.surrogate import capture_output, montecarlo
 from dfpipe.surrogate.surfaces import fit_surfaces
 
 A0, A_TAU, A_ETA, A_H, Q_IN = 0.30, -0.002, -0.01, 0.4, 0.5
@@ -78,8 +78,8 @@ def main() -> None:
     arrays, summary = montecarlo.run(surfaces, cfg)
     t_default = time.perf_counter() - t0
     t0 = time.perf_counter()
-    ds = montecarlo.to_dataset(arrays, summary)
-    montecarlo.write_dataset(ds, OUT / ".surrogate_bench_capture.nc")
+    ds = capture_output.to_dataset(arrays, summary)
+    capture_output.write_dataset(ds, OUT / ".surrogate_bench_capture.nc")
     t_write = time.perf_counter() - t0
     (OUT / ".surrogate_bench_capture.nc").unlink()
     write(rows, t_fit, t_default, t_write)

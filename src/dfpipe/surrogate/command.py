@@ -125,7 +125,7 @@ def _capture(args, cfg) -> int:
 
     from dfpipe.errors import InputError
     from dfpipe.io.atomic import write_text_atomic
-    from dfpipe.surrogate import montecarlo
+    from dfpipe.surrogate import capture_output, montecarlo
 
     try:
         with open(args.surfaces, encoding="utf-8") as fh:
@@ -143,11 +143,11 @@ def _capture(args, cfg) -> int:
         if exc.file is None:
             exc = InputError(exc.message, file=args.surfaces, key=exc.key)
         raise exc from None
-    montecarlo.write_dataset(montecarlo.to_dataset(arrays, summary), args.output)
+    capture_output.write_dataset(capture_output.to_dataset(arrays, summary), args.output)
     if args.summary:
         write_text_atomic(args.summary, yaml.safe_dump(_plain(summary), sort_keys=False))
     if args.plots:
-        montecarlo.plot_capture(arrays, summary, args.plots)
+        capture_output.plot_capture(arrays, summary, args.plots)
     return 0
 
 
