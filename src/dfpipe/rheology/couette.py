@@ -23,7 +23,7 @@ from numba import njit
 
 from dfpipe.rheology.models import CASSON_FORM, Model
 
-_GL_U, _GL_W = np.polynomial.legendre.leggauss(48)
+_GL_U, _GL_W = np.polynomial.legendre.leggauss(32)
 _GL_U = 0.5 * (_GL_U + 1.0)  # nodes on [0, 1]
 _GL_W = 0.5 * _GL_W
 

@@ -21,13 +21,17 @@ def _save(fig, path: Path) -> Path:
     return path
 
 
-def _colours(res):
-    fines = res.readings.samples["fines"]
-    levels = sorted(set(np.round(fines.dropna(), 4)))
+def _fines_colours(res) -> dict:
+    """Colour of each fines fraction (rounded to 1e-4)."""
     import matplotlib.pyplot as plt
 
+    levels = sorted(set(np.round(res.readings.samples["fines"].dropna(), 4)))
     cmap = plt.get_cmap("viridis")
-    lut = {f: cmap(i / max(1, len(levels) - 1) * 0.85) for i, f in enumerate(levels)}
+    return {float(f): cmap(i / max(1, len(levels) - 1) * 0.85) for i, f in enumerate(levels)}
+
+
+def _colours(res):
+    fines, lut = res.readings.samples["fines"], _fines_colours(res)
     return lambda s: lut.get(round(float(fines.loc[s]), 4), "k") if np.isfinite(fines.loc[s]) else "k"
 
 
@@ -100,11 +104,15 @@ def laws_vs_cv(res, block, path: Path) -> Path:
     fig, axes = plt.subplots(1, 2, figsize=(10, 4))
     for ax, (key, law, label) in zip(axes, (("tau_y", res.laws["tau_y"], "yield stress τ_y (Pa)"),
                                             ("mu_B", res.laws["eta_B"], "plastic viscosity η_B (Pa s)"))):
+        labelled = set()
         for a in res.analyses:
-            cv = res.readings.samples.loc[a.sample, "c_v"]
+            cv, fines = res.readings.samples.loc[a.sample, ["c_v", "fines"]]
             f = a.get("bingham", conv)
             se = f.se[f.names.index(key)]
-            ax.errorbar(cv, f.value(key), yerr=se, fmt="o", color=colour(a.sample), ms=5, capsize=2)
+            tag = f"fines {fines:g}" if np.isfinite(fines) else "samples"
+            ax.errorbar(cv, f.value(key), yerr=se, fmt="o", color=colour(a.sample), ms=5, capsize=2,
+                        label=None if tag in labelled else tag)
+            labelled.add(tag)
             if conv != "newtonian" and a.get("bingham", "newtonian") is not None:
                 ax.plot(cv, a.get("bingham", "newtonian").value(key), "s", mfc="none", mec="0.5", ms=5)
         cvs = np.linspace(law.cv_min - 0.005, law.cv_max + 0.005, 100)
@@ -117,7 +125,8 @@ def laws_vs_cv(res, block, path: Path) -> Path:
                         alpha=0.1, label=f"{block['confidence']:.0%} confidence of the law")
         for fines, g in res.laws["groups"].items():
             gl = g["tau_y" if key == "tau_y" else "eta_B"]
-            ax.semilogy(cvs, gl.predict(cvs), "--", lw=0.9, label=f"fines {fines:g}: β={gl.beta10:.3g}")
+            ax.semilogy(cvs, gl.predict(cvs), "--", lw=0.9, color=_fines_colours(res).get(round(fines, 4), "k"),
+                        label=f"law for fines {fines:g}: β={gl.beta10:.3g}")
         for name in block["compare_presets"]:
             vals = [bingham_preset(name, c)[0 if key == "tau_y" else 1] for c in cvs]
             ax.semilogy(cvs, vals, ":", lw=1, label=f"O'Brien & Julien: {name}")
