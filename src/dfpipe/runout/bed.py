@@ -11,6 +11,8 @@ from __future__ import annotations
 import math
 
 import numba as nb
+
+from dfpipe.runout.dispatch import particle_loop
 import numpy as np
 
 NFIELD = 6
@@ -91,7 +93,7 @@ def _fill_all(b, fields, dx, dy, curvature):
                 fields[5, j, i] = 0.0
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def sample(x, y, ux, uy, uz, n, fields, x0, y0, dx, dy, g, out_b, out_bx, out_by, out_nz, out_gn, out_cell):
     """Bilinear bed at the particles; re-project each velocity onto the local tangent plane
     keeping its magnitude (a particle crossing a slope break turns, it does not gain

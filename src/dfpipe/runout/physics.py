@@ -17,6 +17,8 @@ import math
 
 import numba as nb
 
+from dfpipe.runout.dispatch import particle_loop
+
 MANNING_COULOMB = 0
 VOELLMY = 1
 BINGHAM = 2
@@ -32,7 +34,7 @@ def resistance(model, p0, p1, rho, g, gn, h):
     return 1.5 * p0 / (rho * h), 3.0 * p1 / (rho * h * h), 0.0  # Bingham: p0 = tau_y, p1 = eta_B
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def pressure_coefficients(d, nz, gn, div, n, k_expand, k_compress, pc, snd, h, kcur):
     """Earth-pressure coefficient (active where the flow expands, passive where it
     compresses), pressure coefficient pc = k g_n cos(theta), wave speed sqrt(k g_n h),
@@ -46,7 +48,7 @@ def pressure_coefficients(d, nz, gn, div, n, k_expand, k_compress, pc, snd, h, k
         snd[i] = math.sqrt(k * gn[i] * hi)
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def max_rate(ux, uy, uz, ell, snd, n, out):
     """Per particle (c + |u|)/ell, whose maximum sets the CFL time step."""
     for i in nb.prange(n):
@@ -54,7 +56,7 @@ def max_rate(ux, uy, uz, ell, snd, n, out):
         out[i] = (snd[i] + s) / ell[i]
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def kick(ux, uy, uz, fx, fy, bx, by, nz, gn, h, n, dt, g, model, p0, p1, rho, h_min):
     """u <- friction(u + dt (gravity along the bed + pressure)), in 3-D tangent vectors.
 
@@ -92,7 +94,7 @@ def kick(ux, uy, uz, fx, fy, bx, by, nz, gn, h, n, dt, g, model, p0, p1, rho, h_
             uz[i] = c * f
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def entrainment_demand(ux, uy, uz, vol, h, gn, cell, n, dt, g, model, p0, p1, rho, h_min,
                        left, tan_bed, cohesion, lam, rho_bed, beta, u_min, demand):
     """Volume each particle would entrain this step, eq. 8 of the abstract:
@@ -159,7 +161,7 @@ def apply_entrainment(demand, cell, vol, ux, uy, uz, n, left, eroded, touched, c
     return nt, total
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def drift(x, y, ux, uy, n, dt, xold, yold):
     for i in nb.prange(n):
         xold[i] = x[i]
@@ -168,7 +170,7 @@ def drift(x, y, ux, uy, n, dt, xold, yold):
         y[i] += dt * uy[i]
 
 
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def kinetic_energy(ux, uy, uz, vol, n):
     e = 0.0
     for i in nb.prange(n):

@@ -18,17 +18,18 @@ import numpy as np
 
 from dfpipe.errors import SolverError
 from dfpipe.runout import bed, maps, particles, physics, sph
+from dfpipe.runout.dispatch import particle_loop, use_parallel
 from dfpipe.runout.particles import D, DIV, ELL, NFIELD, UX, UY, UZ, VOL, X, Y
 from dfpipe.runout.params import Params
 
 
-@nb.njit(parallel=True, cache=False)
+@particle_loop(fastmath=False)
 def _predict_depth(d, div, n, dt):
     for i in nb.prange(n):  # continuity: Dd/Dt = -d div u, as the Newton start value
         d[i] *= math.exp(-min(max(div[i] * dt, -0.5), 0.5))
 
 
-@nb.njit(parallel=True, cache=False)
+@particle_loop(fastmath=False)
 def _speed(ux, uy, uz, n, out):
     for i in nb.prange(n):
         out[i] = math.sqrt(ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i])
@@ -101,7 +102,7 @@ class Buffers:
             setattr(self, name, b)
 
 
-@nb.njit(parallel=True, cache=False)
+@particle_loop(fastmath=False)
 def _bounds(x, y, ell, keep, n):
     """Bounding box, largest smoothing length and count of the kept particles."""
     xmin, xmax, ymin, ymax, emax, m = np.inf, -np.inf, np.inf, -np.inf, 0.0, 0
@@ -216,6 +217,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     first = True
     while True:
         # 1. outflow and cell order
+        use_parallel(n)
         s = buf.state
         outflow += particles.keep_inside(s[X], s[Y], s[VOL], n, x0, y0, dx, dy, nx, ny, valid_flat, buf.keep)
         xmin, xmax, ymin, ymax, ellmax, m = _bounds(s[X], s[Y], s[ELL], buf.keep, n)

@@ -12,6 +12,8 @@ from __future__ import annotations
 import math
 
 import numba as nb
+
+from dfpipe.runout.dispatch import particle_loop
 import numpy as np
 
 W_NORM = 7.0 / (4.0 * math.pi)  # 2-D Wendland C2 with support 2 ell
@@ -68,7 +70,7 @@ def cell_sort(x, y, n, keep, xmin, ymin, cs, ncx, ncy, start, cid, order):
     return start[nc]
 
 
-@nb.njit(parallel=True, cache=False)
+@particle_loop(fastmath=False)
 def gather(src, dst, order, m):
     """dst[:, k] = src[:, order[k]] for k < m (all particle fields at once)."""
     nf = src.shape[0]
@@ -79,7 +81,7 @@ def gather(src, dst, order, m):
 
 
 # ---------------------------------------------------------------- depth pass
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def depth_newton(x, y, vol, d, ell, n, eta, ell_cap, xmin, ymin, cs, ncx, ncy, start, resid, omega):
     """One Newton step on R(d) = d - sum_j V_j W(r_ij, ell_i(d)), ell_i = eta sqrt(V_i / d_i).
 
@@ -125,7 +127,7 @@ def depth_newton(x, y, vol, d, ell, n, eta, ell_cap, xmin, ymin, cs, ncx, ncy, s
 
 
 # ---------------------------------------------------------------- force pass
-@nb.njit(parallel=True, fastmath=True, cache=False)
+@particle_loop()
 def forces(x, y, ux, uy, vol, d, ell, pc, omega, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start,
            fx, fy, div):
     """Horizontal pressure + viscosity force per unit mass, and velocity divergence.

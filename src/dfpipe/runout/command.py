@@ -1,0 +1,45 @@
+"""``dfpipe runout SCENE.yaml --terrain TERRAIN.nc -o RUNOUT.nc [--maps DIR]``."""
+
+from __future__ import annotations
+
+import logging
+
+
+def add_parser(subparsers) -> None:
+    from dfpipe.cli import add_common
+
+    p = subparsers.add_parser(
+        "runout",
+        help="shallow-water SPH runout with entrainment on a terrain.nc",
+        description="Run the debris-flow runout of a scene on its terrain (from `dfpipe terrain`) and write "
+        "runout.nc (CF netCDF on the terrain grid) and GeoTIFF hazard maps. Options: the scene's runout "
+        "block (docs/runout.md).",
+    )
+    p.add_argument("scene", help="scene YAML file")
+    p.add_argument("--terrain", required=True, help="terrain.nc written by `dfpipe terrain`")
+    p.add_argument("-o", "--output", required=True, help="runout.nc to write")
+    p.add_argument("--maps", default=None, help="folder for the GeoTIFF maps (<quantity>.tif)")
+    add_common(p)
+    p.set_defaults(func=run)
+
+
+def run(args) -> int:
+    from dfpipe.io.grid import crs_wkt_of, read_netcdf, write_netcdf
+    from dfpipe.runout.output import write_maps
+    from dfpipe.runout.simulate import simulate
+    from dfpipe.scene import load_scene
+
+    log = logging.getLogger("dfpipe.runout")
+    scene = load_scene(args.scene)
+    terrain = read_netcdf(args.terrain)
+    result = simulate(terrain, scene, progress=log.info, terrain_file=args.terrain)
+    ds = result.dataset
+    crs = crs_wkt_of(terrain)
+    if args.maps:
+        write_maps(ds, args.maps, crs)  # maps first: the netCDF is the rule's completion marker
+    write_netcdf(ds, args.output, crs, title=f"dfpipe runout of scene {scene['name']}")
+    v0 = ds.attrs["initial_volume"]
+    log.info("stopped (%s) at t = %.2f s after %d steps; volume %.6g -> %.6g m3, eroded %.6g m3, outflow %.6g m3",
+             ds.attrs["stop_reason"], float(ds["time"][-1]), ds.attrs["steps"], v0,
+             float(ds["flow_volume"][-1]), float(ds["eroded_volume"][-1]), float(ds["outflow_volume"][-1]))
+    return 0

@@ -1,0 +1,35 @@
+# Runout (shallow-water SPH): every scene has a release, so every scene runs it.
+RUNOUT_MAPS = ["peak_flow_thickness", "peak_speed", "peak_pressure", "erosion_depth", "arrival_time"]
+
+
+def runout_extra_inputs(wildcards):
+    """The rheology summary a scene takes its Bingham parameters from, if any."""
+    friction = (SCENES[wildcards.scene].get("runout") or {}).get("friction") or {}
+    return [friction["bingham_from"]] if friction.get("bingham_from") else []
+
+
+rule runout:
+    input:
+        scene=scene_file,
+        terrain="results/{scene}/terrain.nc",
+        extra=runout_extra_inputs,
+    output:
+        runout="results/{scene}/runout.nc",
+        maps=expand("results/{{scene}}/maps/{quantity}.tif", quantity=RUNOUT_MAPS),
+    log:
+        "logs/{scene}/runout.log",
+    benchmark:
+        "results/{scene}/benchmarks/runout.tsv"
+    threads: 2
+    params:
+        py=PY,
+        maps="results/{scene}/maps",
+    shell:
+        "{params.py} -m dfpipe runout {input.scene} --terrain {input.terrain} -o {output.runout}"
+        " --maps {params.maps} --threads {threads} > {log} 2>&1"
+
+
+def runout_targets():
+    return expand("results/{scene}/runout.nc", scene=list(SCENES)) + expand(
+        "results/{scene}/maps/{quantity}.tif", scene=list(SCENES), quantity=RUNOUT_MAPS
+    )
