@@ -112,7 +112,7 @@ def _fit(args, cfg) -> int:
         log.info("%s: chosen %s (Q2 %s, R2 %s) by %s", name, rec["chosen"], m["q2"], m["r2"], rec["selection"])
         for model, why in rec["dropped"].items():
             log.warning("%s: model %s dropped: %s", name, model, why)
-    write_text_atomic(args.output, json.dumps(surfaces, indent=1) + "\n")
+    write_text_atomic(args.output, json.dumps(surfaces, indent=1, allow_nan=False) + "\n")
     if args.plots:
         plot_diagnostics(surfaces, args.plots)
     return 0
