@@ -81,3 +81,11 @@ def test_bad_input_names_file_row_and_column(tmp_path, header, rows, where, what
 def test_missing_file(tmp_path):
     with pytest.raises(InputError, match="file not found"):
         read_viscometer_csv(tmp_path / "none.csv", GEO)
+
+
+@pytest.mark.parametrize("unit,factor", [("Pa.s", 1.0), ("Pa·s", 1.0), ("mPa.s", 1e-3), ("cP", 1e-3), ("P", 0.1)])
+def test_unit_spellings(tmp_path, unit, factor):
+    p = _csv(tmp_path, f"sample,c_v,speed [rpm],apparent_viscosity [{unit}]", [f"A,0.4,{r},2" for r in RPM])
+    r = read_viscometer_csv(p, GEO)
+    rate = newtonian_shear_rate(angular_velocity(np.array(RPM, float)), GEO.alpha)
+    assert r.steps["tau_b"].to_numpy() == pytest.approx(2 * factor * rate)

@@ -161,7 +161,7 @@ def _summarise(model, sol, predict, y, conversion, lo, hi) -> FitResult:
     se_z = np.sqrt(np.abs(np.diag(cov_z)))
     se = np.array([v * math.log(10.0) * s if q.log else s for q, v, s in zip(model.parameters, p, se_z)])
     span = hi - lo
-    at_bound = bool(np.any((sol.x - lo < 1e-6 * span) | (hi - sol.x < 1e-6 * span)))
+    at_bound = bool(np.any((sol.x - lo < 1e-4 * span) | (hi - sol.x < 1e-4 * span)))
     notes = []
     with np.errstate(divide="ignore", invalid="ignore"):
         rel_se = np.abs(se / p)
