@@ -81,7 +81,7 @@ def png(path: Path) -> bytes:
 
 
 def finite_or_error(values: np.ndarray, path: Path, key: str) -> np.ndarray:
-    """Values that must be finite where the grid is valid (NaN only in masked cells)."""
+    """Values as float; infinite values are an error (NaN is allowed: masked NODATA cells, "never arrived")."""
     arr = np.asarray(values, dtype=float)
     if np.isinf(arr).any():
         raise InputError("contains infinite values", file=str(path), key=key)

@@ -6,7 +6,7 @@ import numpy as np
 
 from dfpipe.report import figures, readers
 from dfpipe.report.html import Figure, Section, Table, absent, slug
-from dfpipe.report.sections.common import label_of, seconds, series_vars
+from dfpipe.report.sections.common import seconds, series_vars
 from dfpipe.report.study import Study
 
 FACTORS = ("tau_B", "eta_B", "slope_deg", "water_level")  # global attributes of a case
@@ -39,7 +39,7 @@ def build(study: Study, scene: str) -> Section:
     if summary:
         section.figures.append(summary)
     for path, ds in loaded:
-        section.children.append(case_section(scene, path, ds))
+        section.children.append(case_section(study, scene, path, ds))
     return section
 
 
@@ -57,7 +57,7 @@ def capture_scatter(scene, rows) -> Figure | None:
                   f"{scene}: capture rate C_cap = 1 − V_ov/V_in of each reservoir case against the water level.")
 
 
-def case_section(scene, path, ds) -> Section:
+def case_section(study: Study, scene, path, ds) -> Section:
     key = f"{slug(scene)}-reservoir-{slug(path.stem)}"
     factors = ", ".join(f"{f} = {ds.attrs[f]:.4g}" for f in FACTORS if isinstance(ds.attrs.get(f), (int, float)))
     section = Section(key=key, title=f"Case {path.stem}", level=4, notes=[factors] if factors else [])
@@ -81,7 +81,7 @@ def case_section(scene, path, ds) -> Section:
         section.figures.append(Figure(f"{slug(scene)}_{slug(path.stem)}.png", png, f"{path.stem}: " + "; ".join(what) + "."))
     if not shots:
         for png_path in sorted(path.parent.glob(f"{path.stem}*.png")):
-            section.figures.append(Figure(f"{slug(scene)}_{png_path.name}", readers.png(png_path),
+            section.figures.append(Figure(f"{slug(scene)}_{png_path.name}", readers.png(study.use(png_path)),
                                           f"{path.stem}: {png_path.stem} (reservoir stage figure)"))
     if not section.figures:
         section.notes.append("No snapshots or time series in this case file.")
