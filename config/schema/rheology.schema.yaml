@@ -9,6 +9,38 @@ description: >
 type: object
 additionalProperties: false
 required: [data]
+$defs:
+  bingham_material:
+    type: object
+    additionalProperties: false
+    description: >
+      A Bingham material for a scene block (runout, reservoir), given directly or as an
+      O'Brien & Julien (1988) preset at a solid fraction; resolved by
+      dfpipe.rheology.presets.material(block) -> (tau_y Pa, eta_B Pa s).
+      Reference it as rheology.schema.yaml#/$defs/bingham_material.
+    properties:
+      preset:
+        enum: [aspen_pit_1, aspen_pit_2, aspen_natural_soil, aspen_mine_fill, aspen_watershed,
+               aspen_mine_source_area, glenwood_1, glenwood_2, glenwood_3, glenwood_4, dai_1980, kang_zhang_1980]
+        description: O'Brien & Julien (1988) material (docs/rheology.md, "Material presets")
+      c_v:
+        type: number
+        exclusiveMinimum: 0
+        exclusiveMaximum: 1
+        description: Volumetric solid fraction at which the preset is evaluated (-)
+      tau_y_pa:
+        type: number
+        minimum: 0
+        description: Bingham yield stress (Pa)
+      eta_b_pa_s:
+        type: number
+        exclusiveMinimum: 0
+        description: Bingham plastic viscosity (Pa s)
+    oneOf:
+      - required: [preset, c_v]
+        not: {anyOf: [{required: [tau_y_pa]}, {required: [eta_b_pa_s]}]}
+      - required: [tau_y_pa, eta_b_pa_s]
+        not: {anyOf: [{required: [preset]}, {required: [c_v]}]}
 properties:
   data:
     type: string

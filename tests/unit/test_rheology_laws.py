@@ -8,7 +8,7 @@ import yaml
 
 from dfpipe.rheology.io import solid_fraction
 from dfpipe.rheology.laws import fit_law
-from dfpipe.rheology.presets import PRESET_NAMES, bingham_preset
+from dfpipe.rheology.presets import PRESET_NAMES, bingham_preset, material
 from dfpipe.errors import InputError
 from dfpipe.scene import schema_dir
 
@@ -80,3 +80,19 @@ def test_preset_by_hand_formula_and_errors():
 def test_schema_lists_every_preset():
     schema = yaml.safe_load((schema_dir() / "rheology.schema.yaml").read_text())
     assert tuple(schema["properties"]["compare_presets"]["items"]["enum"]) == PRESET_NAMES
+    assert tuple(schema["$defs"]["bingham_material"]["properties"]["preset"]["enum"]) == PRESET_NAMES
+
+
+def test_bingham_material_block():
+    from jsonschema import Draft202012Validator
+
+    schema = yaml.safe_load((schema_dir() / "rheology.schema.yaml").read_text())["$defs"]["bingham_material"]
+    ok = [{"preset": "glenwood_4", "c_v": 0.3}, {"tau_y_pa": 15.0, "eta_b_pa_s": 0.3}]
+    bad = [{"preset": "glenwood_4"}, {"preset": "glenwood_4", "c_v": 0.3, "tau_y_pa": 1.0}, {"tau_y_pa": 1.0},
+           {"preset": "nowhere", "c_v": 0.3}, {"tau_y_pa": 1.0, "eta_b_pa_s": 0.0}]
+    for b in ok:
+        Draft202012Validator(schema).validate(b)
+    for b in bad:
+        assert not Draft202012Validator(schema).is_valid(b), b
+    assert material(ok[0]) == pytest.approx((1.200, 1.236), rel=1e-3)
+    assert material(ok[1]) == (15.0, 0.3)

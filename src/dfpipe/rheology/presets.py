@@ -54,3 +54,10 @@ def bingham_preset(name: str, c_v: float) -> tuple[float, float]:
     p = PRESETS[name]
     return (p["tau_y_alpha_pa"] * math.exp(p["tau_y_beta_e"] * c_v),
             p["eta_alpha_pa_s"] * math.exp(p["eta_beta_e"] * c_v))
+
+
+def material(block: dict) -> tuple[float, float]:
+    """(tau_y Pa, eta_B Pa s) of a validated ``rheology.schema.yaml#/$defs/bingham_material`` block."""
+    if "preset" in block:
+        return bingham_preset(block["preset"], block["c_v"])
+    return float(block["tau_y_pa"]), float(block["eta_b_pa_s"])
