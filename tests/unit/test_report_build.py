@@ -184,6 +184,8 @@ def make_study(root: Path) -> Path:
     (res / "demo" / "reservoir").mkdir(parents=True)
     write_case(res / "demo" / "reservoir" / "tauB3_etaB0.01_theta10_h0.11.nc", 3.0, 0.01, 0.11)
     write_case(res / "demo" / "reservoir" / "tauB60_etaB10_theta10_h0.25.nc", 60.0, 10.0, 0.25)
+    (res / "demo" / "bed_budget.csv").write_text("area,cells,available_volume_m3,eroded_volume_m3,eroded_fraction\n"
+                                                 "channel,240,240.0,30.0,0.125\nall,240,240.0,30.0,0.125\n")
     write_surfaces(res / "demo" / "surfaces.json")
     write_capture(res / "demo" / "capture.nc")
     (res / "demo" / "benchmarks").mkdir()
@@ -293,7 +295,8 @@ def test_self_contained_and_figures_written(built):
 
 def test_missing_sections_are_listed_not_fatal(built):
     _, _, text, p, _ = built
-    for key in ("bare-runout-maps", "bare-gauges", "bare-reservoir", "bare-surfaces", "bare-capture"):
+    assert "<td>channel</td>" in text  # bed budget of demo
+    for key in ("bare-runout-maps", "bare-bed-budget", "bare-gauges", "bare-reservoir", "bare-surfaces", "bare-capture"):
         assert key in p.absent
     assert "bare-terrain" not in p.absent and p.images["bare-terrain"] == 1
     assert "Not part of this study" in text

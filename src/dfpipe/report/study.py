@@ -54,6 +54,9 @@ class Study:
     def runout(self, scene: str) -> Path:
         return self.scene_dir(scene) / "runout.nc"
 
+    def bed_budget(self, scene: str) -> Path:
+        return self.scene_dir(scene) / "bed_budget.csv"
+
     def reservoir_cases(self, scene: str) -> list[Path]:
         return sorted((self.scene_dir(scene) / "reservoir").glob("*.nc"))
 

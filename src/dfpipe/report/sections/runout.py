@@ -8,6 +8,7 @@ from dfpipe.errors import InputError
 from dfpipe.report import figures, readers
 from dfpipe.report.html import Figure, Section, Table, absent, slug
 from dfpipe.report.sections.common import label_of, scalar_rows, seconds, series_vars
+from dfpipe.report.sections.tables import frame
 from dfpipe.report.sections.terrain import Grid, coords
 from dfpipe.report.study import Study
 
@@ -30,10 +31,23 @@ def build(study: Study, scene: str, grid: Grid | None) -> list[Section]:
     titles = [(f"{s}-runout-maps", "Runout: peak maps"), (f"{s}-runout-volumes", "Runout: volumes against time"),
               (f"{s}-gauges", "Gauge hydrographs")]
     if not path.is_file():
-        return [absent(k, t, f"{path} not found") for k, t in titles]
-    ds = readers.dataset(study.use(path))
-    return [maps(ds, path, scene, grid, *titles[0]), volumes(ds, path, scene, *titles[1]),
-            gauges(ds, path, scene, *titles[2])]
+        sections = [absent(k, t, f"{path} not found") for k, t in titles]
+    else:
+        ds = readers.dataset(study.use(path))
+        sections = [maps(ds, path, scene, grid, *titles[0]), volumes(ds, path, scene, *titles[1]),
+                    gauges(ds, path, scene, *titles[2])]
+    return sections[:2] + [bed_budget(study, scene)] + sections[2:]
+
+
+def bed_budget(study: Study, scene: str) -> Section:
+    """The erosion stage's per-area budget of the erodible bed (bed_budget.csv)."""
+    path = study.bed_budget(scene)
+    key, title = f"{slug(scene)}-bed-budget", "Erodible-bed budget"
+    if not path.is_file():
+        return absent(key, title, f"{path} not found (the scene has no erodible bed)")
+    df = readers.table(study.use(path))
+    return Section(key=key, title=title, tables=[frame(df, "Eroded against available volume per erodible area "
+                                                           "(bed_budget.csv)")])
 
 
 def map_grid(ds, path, grid: Grid | None, shape) -> Grid:
