@@ -55,7 +55,8 @@ def run(args: argparse.Namespace) -> int:
     import logging
     import time
 
-    from dfpipe.rheology.stage import compute, write_outputs
+    from dfpipe.rheology.outputs import write_outputs
+    from dfpipe.rheology.stage import compute
     from dfpipe.scene import resolve_path
 
     t0 = time.perf_counter()

@@ -151,7 +151,8 @@ def _omega_many(form, tau_y, k, n, tau_b, inv_a2, gl_u, gl_w, out):
         out[i] = _omega(form, tau_y, k, n, tau_b[i], inv_a2, gl_u, gl_w)
 
 
-def bob_stress(model: Model, p: np.ndarray, omega: np.ndarray, alpha: float, out: np.ndarray | None = None) -> np.ndarray:
+def bob_stress(model: Model, p: np.ndarray, omega: np.ndarray, alpha: float,
+               out: np.ndarray | None = None) -> np.ndarray:
     """Bob shear stress (Pa) of the law ``model`` with parameters ``p`` at angular velocities ``omega``."""
     tau_y, k, n = model.kernel_params(p)
     omega = np.ascontiguousarray(omega, dtype=float)

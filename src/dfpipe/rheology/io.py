@@ -64,7 +64,8 @@ def _parse_header(header: list[str], file: str) -> dict[str, tuple[int, str, flo
         name = m.group(1).lower() if m else raw.strip()
         if not m or (name not in UNITS and name not in TEXT_COLUMNS):
             known = ", ".join([*TEXT_COLUMNS, *UNITS])
-            raise InputError(f"unknown column '{raw}'; allowed: {known} (units in brackets)", file=file, key=f"column '{raw}'")
+            raise InputError(f"unknown column '{raw}'; allowed: {known} (units in brackets)", file=file,
+                             key=f"column '{raw}'")
         if name in cols:
             raise InputError("column given twice", file=file, key=f"column '{raw}'")
         unit = normalise_unit(m.group(2) or "")
@@ -109,7 +110,8 @@ def _cell(text: str, name: str, factor: float, file: str, where: str) -> float:
     lo, hi, lo_inc = _RANGES[name]
     if not math.isfinite(value) or value > hi or value < lo or (value == lo and not lo_inc):
         bound = f"{'>=' if lo_inc else '>'} {lo:g}" + (f" and <= {hi:g}" if math.isfinite(hi) else "")
-        raise InputError(f"{text.strip()} is out of range: must be {bound} (after unit conversion)", file=file, key=where)
+        raise InputError(f"{text.strip()} is out of range: must be {bound} (after unit conversion)", file=file,
+                         key=where)
     return value
 
 
@@ -151,7 +153,8 @@ def read_viscometer_csv(path: str | Path, geometry: Geometry) -> Readings:
         tau_b = df["shear_stress"].to_numpy()
     else:
         tau_b = df["apparent_viscosity"].to_numpy() * newtonian_shear_rate(omega, geometry.alpha)
-    steps = pd.DataFrame({"sample": df["sample"], "line": df["line"], "rpm": df["speed"], "omega": omega, "tau_b": tau_b})
+    steps = pd.DataFrame({"sample": df["sample"], "line": df["line"], "rpm": df["speed"], "omega": omega,
+                          "tau_b": tau_b})
     return Readings(file=file, reading=reading, steps=steps, samples=samples)
 
 
