@@ -371,3 +371,38 @@ def test_missing_variable_names_the_key(built, tmp_path):
     with pytest.raises(InputError) as exc:
         build_report([config], root / "results", root / "r.html")
     assert exc.value.file == str(target) and exc.value.key == "elevation"
+
+
+def _runout_with(built, change):
+    ds = xr.open_dataset(built[0] / "results" / "demo" / "runout.nc").load()
+    change(ds)
+    return ds
+
+
+BAD_CONTENT = {
+    "infinite peak speed": ("results/demo/runout.nc", "peak_speed",
+                            lambda b, p: _runout_with(b, lambda ds: ds["peak_speed"].values.__setitem__((0, 0), np.inf))
+                            .to_netcdf(p)),
+    "gauge series on wrong dims": ("results/demo/runout.nc", "gauge_discharge",
+                                   lambda b, p: _runout_with(b, lambda ds: ds.__setitem__(
+                                       "gauge_discharge", (("time", "gauge"), ds["gauge_discharge"].values.T)))
+                                   .to_netcdf(p)),
+    "chosen model not fitted": ("results/demo/surfaces.json", "responses.overflow_volume.chosen",
+                                lambda b, p: p.write_text((b[0] / "results/demo/surfaces.json").read_text()
+                                                          .replace('"chosen": "linear"', '"chosen": "cubic"'))),
+    "stage PNG not a PNG": ("results/rheology/flow_curves.png", None,
+                            lambda b, p: (p.write_text("<svg/>"),
+                                          shutil.copy(b[0] / "results/rheology/fits.csv", p.parent))),
+}
+
+
+@pytest.mark.parametrize("case", list(BAD_CONTENT))
+def test_bad_content_is_an_input_error_naming_file_and_key(built, tmp_path, case):
+    relative, key, write = BAD_CONTENT[case]
+    root, config, target = corrupt_copy(built, tmp_path, relative, b"")
+    target.unlink()
+    write(built, target)
+    with pytest.raises(InputError) as exc:
+        build_report([config], root / "results", root / "r.html")
+    assert exc.value.file == str(target) and exc.value.key == key
+    assert not (root / "r.html").exists()
