@@ -8,7 +8,8 @@ import numpy as np
 import xarray as xr
 
 
-def _dataset(x, y, elevation, release, erodible=None) -> xr.Dataset:
+def terrain_dataset(x, y, elevation, release, erodible=None) -> xr.Dataset:
+    """A minimal terrain.nc-like dataset (x ascending, y descending cell centres)."""
     data = {"elevation": (("y", "x"), elevation), "release_thickness": (("y", "x"), release)}
     if erodible is not None:
         data["erodible_depth"] = (("y", "x"), erodible)
@@ -31,7 +32,7 @@ def inclined_plane(slope_deg: float, length: float, width: float, cell: float, r
     if erodible is not None:
         s0, s1, depth = erodible
         ero = np.where((X / c >= s0) & (X / c < s1), depth, 0.0)
-    return _dataset(x, y, elevation, release, ero)
+    return terrain_dataset(x, y, elevation, release, ero)
 
 
 def pile_on_slope(slope_deg: float, radius: float, h0: float, cell: float, size: float) -> xr.Dataset:
@@ -43,7 +44,7 @@ def pile_on_slope(slope_deg: float, radius: float, h0: float, cell: float, size:
     r = np.hypot(X, Y)
     elevation = -X * math.tan(math.radians(slope_deg))
     release = np.where(r < radius, h0 * np.cos(0.5 * math.pi * r / radius) ** 2, 0.0)
-    return _dataset(x, y, elevation, release)
+    return terrain_dataset(x, y, elevation, release)
 
 
 def lake_in_bowl(level: float, curvature: float, cell: float, size: float) -> xr.Dataset:
@@ -55,4 +56,4 @@ def lake_in_bowl(level: float, curvature: float, cell: float, size: float) -> xr
     b = 0.5 * curvature * (X**2 + Y**2)
     depth = np.maximum(level - b, 0.0)
     slope_cos = 1.0 / np.sqrt(1.0 + (curvature * X) ** 2 + (curvature * Y) ** 2)
-    return _dataset(x, y, b, depth * slope_cos)
+    return terrain_dataset(x, y, b, depth * slope_cos)
