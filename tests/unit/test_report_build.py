@@ -302,6 +302,16 @@ def test_missing_sections_are_listed_not_fatal(built):
     assert "Not part of this study" in text
 
 
+def test_key_results_summary(built):
+    root, _, text, p, _ = built
+    assert p.tables["summary"] == 3
+    assert "0.1 +1.5·water_level" in text  # chosen surface written out
+    ds = xr.open_dataset(root / "results" / "demo" / "capture.nc")
+    q95 = float(np.quantile(ds["capture_rate_debris"].values[2], 0.95))
+    assert f"<td>{q95:.4g}</td>" in text
+    assert "demo: on these results: holds" in text
+
+
 def test_rheology_tables(built):
     _, _, text, _, _ = built
     assert "Bingham fits per sample" in text and "<td>111</td>" in text  # bingham rows shown in short form

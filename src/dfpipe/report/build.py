@@ -9,7 +9,7 @@ from pathlib import Path
 from dfpipe.io.atomic import atomic_path, write_text_atomic
 from dfpipe.report import html, provenance
 from dfpipe.report.html import Section, slug
-from dfpipe.report.sections import benchmarks, reservoir, rheology, runout, surrogate, terrain
+from dfpipe.report.sections import benchmarks, reservoir, rheology, runout, summary, surrogate, terrain
 from dfpipe.report.study import Study, load
 
 log = logging.getLogger(__name__)
@@ -31,7 +31,7 @@ def scene_section(study: Study, scene: str) -> Section:
 
 
 def sections_of(study: Study) -> list[Section]:
-    sections = [scene_section(study, scene) for scene in study.scenes]
+    sections = [summary.build(study)] + [scene_section(study, scene) for scene in study.scenes]
     sections += [rheology.build(study), benchmarks.build(study)]
     sections.append(provenance.build(study, []))
     return sections

@@ -1,0 +1,95 @@
+"""Key results first: per scene the runout extremes, chosen surfaces (R², Q²) and capture-rate quantiles."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from dfpipe.report import readers
+from dfpipe.report.html import Section, Table
+from dfpipe.report.study import Study
+
+RATE_LABELS = {"capture_rate": "C_cap", "capture_rate_debris": "C_cap^df"}
+
+
+def build(study: Study) -> Section:
+    section = Section(key="summary", title="Key results", level=2)
+    runout_rows, surface_rows, capture_rows, findings = [], [], [], []
+    for scene in study.scenes:
+        runout_rows += runout_row(study, scene)
+        surface_rows += surface_rows_of(study, scene)
+        rows, finding = capture_rows_of(study, scene)
+        capture_rows += rows
+        if finding:
+            findings.append(f"{scene}: {finding}")
+    if runout_rows:
+        section.tables.append(Table("Runout", ["scene", "largest peak thickness (m)", "largest peak speed (m/s)",
+                                               "eroded volume (m3)", "outflow volume (m3)", "stop reason"],
+                                    runout_rows))
+    if surface_rows:
+        section.tables.append(Table("Chosen response surfaces (by leave-one-out Q²)",
+                                    ["scene", "response", "model", "R²", "adjusted R²", "Q²", "surface"],
+                                    surface_rows))
+    if capture_rows:
+        section.tables.append(Table("Capture rates per water level (Monte Carlo)",
+                                    ["scene", "rate", "water level (m)", "mean", "5 %", "median", "95 %"],
+                                    capture_rows))
+    section.notes += findings
+    if not section.tables:
+        section.absent = "no runout, surface or capture results yet"
+    return section
+
+
+def runout_row(study: Study, scene: str) -> list[list]:
+    path = study.runout(scene)
+    if not path.is_file():
+        return []
+    ds = readers.dataset(study.use(path))
+
+    def largest(name):
+        return float(np.nanmax(ds[name].values)) if name in ds.variables else None
+
+    def last(name):
+        return float(ds[name].values[-1]) if name in ds.variables and ds[name].size else None
+
+    return [[scene, largest("peak_flow_thickness"), largest("peak_speed"), last("eroded_volume"),
+             last("outflow_volume"), ds.attrs.get("stop_reason", "")]]
+
+
+def equation(m: dict) -> str:
+    """'b0 + b1·term1 + ...' with 4 significant digits."""
+    parts = []
+    for label, b in zip(m.get("labels", []), m.get("coefficients", [])):
+        parts.append(f"{b:.4g}" if label == "1" else f"{b:+.4g}·{label}")
+    return " ".join(parts)
+
+
+def surface_rows_of(study: Study, scene: str) -> list[list]:
+    path = study.surfaces(scene)
+    if not path.is_file():
+        return []
+    doc = readers.json_file(study.use(path))
+    rows = []
+    for name, rec in (doc.get("responses") or {}).items() if isinstance(doc, dict) else []:
+        m = (rec.get("models") or {}).get(rec.get("chosen"))
+        if m:
+            rows.append([scene, name, rec["chosen"], m.get("r2"), m.get("adj_r2"), m.get("q2"), equation(m)])
+    return rows
+
+
+def capture_rows_of(study: Study, scene: str) -> tuple[list[list], str]:
+    path = study.capture(scene)
+    if not path.is_file():
+        return [], ""
+    ds = readers.dataset(study.use(path))
+    if "water_level" not in ds.coords:
+        return [], ""
+    rows = []
+    for rate, label in RATE_LABELS.items():
+        if rate not in ds.variables or ds[rate].dims != ("water_level", "sample"):
+            continue
+        values = ds[rate].values
+        for i, h in enumerate(ds["water_level"].values):
+            v = values[i][np.isfinite(values[i])]
+            q05, q50, q95 = np.quantile(v, [0.05, 0.5, 0.95]) if v.size else (np.nan,) * 3
+            rows.append([scene, label, float(h), float(v.mean()) if v.size else np.nan, q05, q50, q95])
+    return rows, str(ds.attrs.get("finding", ""))
