@@ -129,7 +129,8 @@ def fit(
         centre = z_starts[0]
         half = np.array([1.5 if q.log else 0.6 for q in model.parameters])
         box_lo, box_hi = np.maximum(centre - half, lo), np.minimum(centre + half, hi)
-        sob = qmc.Sobol(len(lo), scramble=True, seed=seed).random(n_random)
+        m = max(0, math.ceil(math.log2(n_random)))  # a power of two keeps the balance properties
+        sob = qmc.Sobol(len(lo), scramble=True, seed=seed).random_base2(m)[:n_random]
         z_starts += list(qmc.scale(sob, box_lo, box_hi))
     best = None
     for z0 in z_starts:
