@@ -56,3 +56,13 @@ def test_parameter_uncertainty_predictive_variance():
     leverage = np.trace(tau.xtx_inv @ np.array([[1.0, m], [m, m * m + v]]))
     expected = tau.beta10**2 * v + tau.s_log10**2 * (1.0 + leverage)
     assert np.log10(t).var() == pytest.approx(expected, rel=0.01)
+
+
+def test_bad_distributions_are_input_errors():
+    from dfpipe.errors import InputError
+
+    tau, _ = _laws(0.1)
+    with pytest.raises(InputError, match="rheology.c_v.mean"):
+        cv_distribution({"distribution": "truncated_normal", "mean": 0.8, "sd": 0.001}, tau, "study.yaml")
+    with pytest.raises(InputError, match="rheology.c_v.lower"):
+        cv_distribution({"lower": 0.42, "upper": 0.40}, tau, "study.yaml")

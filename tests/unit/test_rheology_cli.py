@@ -62,3 +62,10 @@ def test_cli_unknown_config_key(tmp_path, capsys):
     shutil.copy(EXAMPLE, tmp_path / "v.csv")
     assert main(["rheology", str(_study(tmp_path, tmp_path / "v.csv", fit_onn="couette")), "-o", str(tmp_path)]) == 2
     assert "rheology.fit_onn" in capsys.readouterr().err
+
+
+def test_cli_bad_geometry(tmp_path, capsys):
+    study = _study(tmp_path, EXAMPLE, geometry={"bob_radius_mm": 12.0, "cup_radius_mm": 11.0})
+    assert main(["rheology", str(study), "-o", str(tmp_path / "out")]) == 2
+    assert "rheology.geometry.cup_radius_mm" in capsys.readouterr().err
+    assert not (tmp_path / "out").exists()
