@@ -26,7 +26,7 @@ def sha256(path: Path) -> str:
 
 
 def versions() -> list[list[str]]:
-    rows = [["python", platform.python_version()]]
+    rows = [["python", platform.python_version()], ["dfpipe source commit", source_commit()]]
     for name in PACKAGES:
         try:
             rows.append([name, metadata.version(name)])
@@ -38,6 +38,21 @@ def versions() -> list[list[str]]:
             else:
                 rows.append([name, "not installed"])
     return rows
+
+
+def source_commit() -> str:
+    """The git commit of the dfpipe source tree (with '+changes' when it has uncommitted edits), if any."""
+    import subprocess
+
+    repo = Path(__file__).resolve().parents[3]
+    try:
+        head = subprocess.run(["git", "-C", str(repo), "rev-parse", "HEAD"], capture_output=True, text=True,
+                              timeout=10, check=True).stdout.strip()
+        dirty = subprocess.run(["git", "-C", str(repo), "status", "--porcelain", "--untracked-files=no", "src"],
+                               capture_output=True, text=True, timeout=10).stdout.strip()
+    except (OSError, subprocess.SubprocessError):
+        return "not a git checkout"
+    return head + (" +changes in src/" if dirty else "")
 
 
 def benchmark_rows(results: Path) -> list[list]:
