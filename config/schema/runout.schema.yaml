@@ -102,7 +102,14 @@ properties:
       spacing:
         type: number
         exclusiveMinimum: 0
-        description: Initial particle spacing (m, horizontal); default the terrain cell size.
+        description: >
+          Initial particle spacing (m, horizontal). Default: the terrain cell size, or finer
+          so that the release gets about target_count particles.
+      target_count:
+        type: integer
+        minimum: 1
+        default: 5000
+        description: Particle count the default spacing aims at (ignored when spacing is given).
       smoothing_factor:
         type: number
         minimum: 0.8

@@ -21,6 +21,7 @@ class Params:
     k_expand: float
     k_compress: float
     spacing: float | None
+    target_count: int
     eta: float
     ell_ratio: float
     split_volume_ratio: float
@@ -72,11 +73,10 @@ def bingham_from_summary(path: str, statistic: str, scene_file: str | None) -> t
 
 
 def from_scene(scene: dict) -> Params:
-    ro = scene.get("runout") or {}
-    if not ro or "friction" not in ro:  # scene not passed through the schema: fill defaults
-        from dfpipe.scene import validate
+    from dfpipe.scene import validate
 
-        ro = validate(ro, "runout.schema.yaml", scene.get("_file", "<scene>"))
+    # validated again on its own: fills the defaults of every nested block
+    ro = validate(scene.get("runout") or {}, "runout.schema.yaml", scene.get("_file", "<scene>"))
     fr, ep, pa, ti, st, en = (ro[k] for k in ("friction", "earth_pressure", "particles", "time",
                                                "stop_at_rest", "entrainment"))
     model = MODELS[fr["model"]]
@@ -103,7 +103,7 @@ def from_scene(scene: dict) -> Params:
                          key="runout.time.output_interval")
     p = Params(
         rho=ro["density"], g=ro["gravity"], model=model, p0=float(p0), p1=float(p1),
-        k_expand=k_expand, k_compress=k_compress, spacing=pa.get("spacing"), eta=pa["smoothing_factor"],
+        k_expand=k_expand, k_compress=k_compress, spacing=pa.get("spacing"), target_count=pa["target_count"], eta=pa["smoothing_factor"],
         ell_ratio=pa["max_smoothing_ratio"], split_volume_ratio=pa["split_volume_ratio"],
         split_area_ratio=pa["split_area_ratio"], max_particles=pa["max_particles"],
         end_time=ti["end_time"], output_interval=ti["output_interval"], cfl=ti["cfl"], max_dt=ti["max_dt"],

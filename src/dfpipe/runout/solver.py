@@ -129,7 +129,10 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     elev0 = b.copy()
     valid_flat = valid.ravel().astype(np.int8)
     nz_cell = 1.0 / np.sqrt(1.0 + fields[1] ** 2 + fields[2] ** 2)
-    spacing = p.spacing or dx
+    spacing = p.spacing
+    if not spacing:  # the cell size, or finer so the release gets about target_count particles
+        release_area = float(np.count_nonzero((release > 0) & valid)) * area
+        spacing = min(dx, math.sqrt(release_area / p.target_count))
     px, py, pv, pd = particles.seed(release, valid, nz_cell, grid.x, grid.y, spacing)
     n = px.size
     if n == 0:
