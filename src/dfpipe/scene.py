@@ -36,7 +36,11 @@ def _registry_and_schemas():
     schemas = {}
     for p in sorted(schema_dir().glob("*.schema.yaml")):
         with open(p, encoding="utf-8") as fh:
-            schemas[p.name] = yaml.safe_load(fh)
+            doc = yaml.safe_load(fh)
+        # Without "$schema" every file is read as draft 2020-12 by *our* validator class,
+        # so defaults are filled across "$ref" into other files too.
+        doc.pop("$schema", None)
+        schemas[p.name] = doc
     resources = [(name, Resource.from_contents(s, default_specification=_draft())) for name, s in schemas.items()]
     return Registry().with_resources(resources), schemas
 
