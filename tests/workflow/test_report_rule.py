@@ -8,7 +8,8 @@ pytestmark = pytest.mark.workflow
 PLAIN = {
     "terrain": {"source": "inclined_plane", "slope_deg": 30.0, "cell_size": 2.0, "length": 40.0, "width": 16.0},
     "release": [{"box": [4, 4, 12, 12], "thickness": 1.0}],
-    "runout": {"time": {"end_time": 2.0, "output_interval": 1.0}},  # short: the test is about the report
+    # short and coarse: the test is about the report
+    "runout": {"time": {"end_time": 2.0, "output_interval": 1.0}, "particles": {"spacing": 2.0}},
 }
 
 
