@@ -176,7 +176,8 @@ def make_study(root: Path) -> Path:
     """A study with a full scene 'demo' and a terrain-only scene 'bare'; returns the config path."""
     (root / "scenes").mkdir(parents=True)
     for s in ("demo", "bare"):
-        (root / "scenes" / f"{s}.yaml").write_text(f"name: {s}\n")
+        (root / "scenes" / f"{s}.yaml").write_text(f"name: {s}\nterrain: {{source: file, path: {s}_terrain.tif}}\n")
+        (root / "scenes" / f"{s}_terrain.tif").write_bytes(s.encode() * 100)  # named by the scene: hashed
     res = root / "results"
     write_terrain(res / "demo" / "terrain.nc")
     write_terrain(res / "bare" / "terrain.nc", full=False)
@@ -332,7 +333,8 @@ def test_tables_agree_with_closed_forms(built):
 
 def test_provenance_hashes_inputs(built):
     root, config, text, _, _ = built
-    for f in (config, root / "results" / "demo" / "runout.nc", root / "scenes" / "demo.yaml"):
+    for f in (config, root / "results" / "demo" / "runout.nc", root / "scenes" / "demo.yaml",
+              root / "scenes" / "demo_terrain.tif"):
         assert hashlib.sha256(f.read_bytes()).hexdigest() in text
 
 

@@ -73,12 +73,38 @@ def benchmark_rows(results: Path) -> list[list]:
     return rows
 
 
+def named_files(doc, base: Path) -> list[Path]:
+    """Files a config or scene names (data CSVs, rasters, polygons): strings that are existing files."""
+    found: list[Path] = []
+    if isinstance(doc, dict):
+        for v in doc.values():
+            found += named_files(v, base)
+    elif isinstance(doc, list):
+        for v in doc:
+            found += named_files(v, base)
+    elif isinstance(doc, str) and 0 < len(doc) < 400 and "\n" not in doc:
+        for p in (Path(doc), base / doc):
+            if p.is_file():
+                found.append(p)
+                break
+    return found
+
+
 def build(study: Study, extra_files: list[Path]) -> Section:
+    from dfpipe.scene import read_yaml
+
     files = list(study.used)
+    inputs = [p for p in named_files(study.config, Path(".")) if p not in files]
     for scene in study.scenes:
         p = study.scene_file(scene)
-        if p.is_file() and p not in files:
-            files.insert(len(study.config_files), p)
+        if p.is_file():
+            inputs.append(p)
+            inputs += named_files(read_yaml(p), p.parent)
+    at = len(study.config_files)
+    for p in dict.fromkeys(inputs):  # study inputs right after the config files
+        if p not in files:
+            files.insert(at, p)
+            at += 1
     files += [f for f in extra_files if f not in files]
     section = Section(key="provenance", title="Provenance", level=2)
     section.tables.append(Table("Input files of this report", ["file", "bytes", "sha256"],
