@@ -72,3 +72,15 @@ def test_loo_prediction_matches_brute_force_refits():
     hat = np.diag(x @ np.linalg.solve(x.T @ x, x.T))
     brute = [x[i] @ np.linalg.lstsq(np.delete(x, i, 0), np.delete(y, i), rcond=None)[0] for i in range(12)]
     np.testing.assert_allclose(loo_prediction(y, y - x @ beta, hat), brute, rtol=1e-10)
+
+
+def test_case_parameters_found_without_case_column():
+    from dfpipe.report.sections.benchmarks import line_groups
+
+    # two slopes x two output times, three resolutions each: lines per (slope, time), not per resolution
+    rows = [(d, h, t, 0.1 * h + d, 1.0 / h) for d in (0.0, 10.0) for t in (1.0, 2.0) for h in (1.0, 0.5, 0.25)]
+    df = pd.DataFrame(rows, columns=["delta_deg", "spacing_m", "time_s", "wall_s", "L1_h_rel"])
+    errors, time_col, case = columns(df)
+    assert (errors, time_col, case) == (["L1_h_rel"], "wall_s", None)
+    groups, per = line_groups(df, errors, time_col, case)
+    assert per == "delta_deg and time_s" and len(groups) == 4 and all(len(g) == 3 for _, g in groups)

@@ -282,6 +282,8 @@ def error_vs_time(lines: list[tuple[str, np.ndarray, np.ndarray]], xlabel: str, 
     fig, ax = plt.subplots(figsize=(6.5, 4.2))
     for label, t, err in lines:
         ax.loglog(t, err, "o-", label=label)
+    for axis in (ax.xaxis, ax.yaxis):  # minor labels crowd a short log axis
+        axis.set_minor_formatter(matplotlib.ticker.NullFormatter())
     ax.set_xlabel(xlabel)
     ax.set_ylabel(ylabel)
     ax.set_title(title)
