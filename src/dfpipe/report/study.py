@@ -29,6 +29,7 @@ class Study:
     config: dict
     results: Path
     used: list[Path] = field(default_factory=list)  # every input file read, for provenance
+    _datasets: dict = field(default_factory=dict, repr=False)
 
     @property
     def title(self) -> str:
@@ -72,6 +73,15 @@ class Study:
     @property
     def rheology_dir(self) -> Path:
         return self.results / "rheology"
+
+    def dataset(self, path: Path):
+        """A netCDF input, read once (the summary and the scene sections share runout.nc and capture.nc)."""
+        from dfpipe.report import readers
+
+        path = self.use(path)
+        if path not in self._datasets:
+            self._datasets[path] = readers.dataset(path)
+        return self._datasets[path]
 
     def use(self, path: Path) -> Path:
         """Record that ``path`` is an input of the report (hashed in the provenance table)."""

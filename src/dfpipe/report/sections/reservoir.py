@@ -23,7 +23,7 @@ def build(study: Study, scene: str) -> Section:
     section = Section(key=key, title=title)
     rows, loaded = [], []
     for path in cases:
-        ds = readers.dataset(study.use(path))
+        ds = study.dataset(path)
         for name in SCALARS:
             if name in ds.variables:
                 readers.variable(ds, name, path, ())

@@ -94,7 +94,7 @@ def _short(v):
 
 def samples_figure(study: Study, path) -> Figure | None:
     """τ_y against η_B of the parameter samples, coloured by C_v (shows their correlation)."""
-    ds = readers.dataset(study.use(path))
+    ds = study.dataset(path)
     if not all(n in ds.variables for n in ("tau_y", "eta_B")):
         return None
     tau = readers.finite_or_error(readers.variable(ds, "tau_y", path).values.ravel(), path, "tau_y")

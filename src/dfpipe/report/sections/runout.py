@@ -33,7 +33,7 @@ def build(study: Study, scene: str, grid: Grid | None) -> list[Section]:
     if not path.is_file():
         sections = [absent(k, t, f"{path} not found") for k, t in titles]
     else:
-        ds = readers.dataset(study.use(path))
+        ds = study.dataset(path)
         sections = [maps(ds, path, scene, grid, *titles[0]), volumes(ds, path, scene, *titles[1]),
                     gauges(ds, path, scene, *titles[2])]
     return sections[:2] + [bed_budget(study, scene)] + sections[2:]

@@ -43,7 +43,7 @@ def runout_row(study: Study, scene: str) -> list[list]:
     path = study.runout(scene)
     if not path.is_file():
         return []
-    ds = readers.dataset(study.use(path))
+    ds = study.dataset(path)
 
     def largest(name):
         return float(np.nanmax(ds[name].values)) if name in ds.variables else None
@@ -80,7 +80,7 @@ def capture_rows_of(study: Study, scene: str) -> tuple[list[list], str]:
     path = study.capture(scene)
     if not path.is_file():
         return [], ""
-    ds = readers.dataset(study.use(path))
+    ds = study.dataset(path)
     if "water_level" not in ds.coords:
         return [], ""
     rows = []

@@ -111,7 +111,7 @@ def capture(study: Study, scene: str) -> Section:
     key, title = f"{slug(scene)}-capture", "Capture-rate distributions (Monte Carlo)"
     if not path.is_file():
         return absent(key, title, f"{path} not found")
-    ds = readers.dataset(study.use(path))
+    ds = study.dataset(path)
     section = Section(key=key, title=title)
     if "finding" in ds.attrs:
         section.notes.append(f"Finding check — {ds.attrs['finding']}.")

@@ -45,7 +45,7 @@ def build(study: Study, scene: str) -> tuple[Section, Grid | None]:
     key, title = f"{slug(scene)}-terrain", "Terrain"
     if not path.is_file():
         return absent(key, title, f"{path} not found"), None
-    ds = readers.dataset(study.use(path))
+    ds = study.dataset(path)
     elevation = readers.finite_or_error(readers.variable(ds, "elevation", path, ("y", "x")).values, path, "elevation")
     x, y = coords(ds, path)
     dx, dy = spacing(x, y, float(ds.attrs.get("cell_size", 1.0)))
