@@ -1,0 +1,194 @@
+"""MPS particle interaction models (Koshizuka & Oka 1996) with polygon-wall terms.
+
+All kernels read the CSR neighbour list (``start, nbr, rx, ry, r``; r_ij = x_j - x_i)
+and the per-particle wall sums ``ws`` (walls.wall_sums). Radii ``re_*`` are in
+metres; d = 2. Virtual wall particles carry:
+- number density: the tabulated wall weight Z(r_iw);
+- gradient: p_w = p_i + rho_i g.(x_w - x_i) (hydrostatic extrapolation);
+- divergence / velocity gradient / viscosity: wall velocity 0 (no penetration, no slip).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from dfpipe.reservoir.kernel import weight
+from dfpipe.reservoir.walls import WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY, WS_ZL, WS_ZN
+
+
+@njit(parallel=True, cache=False)
+def number_density(start, r, re_n, ws, out):
+    for i in prange(out.shape[0]):
+        s = ws[i, WS_ZN]
+        for k in range(start[i], start[i + 1]):
+            s += weight(r[k], re_n)
+        out[i] = s
+
+
+@njit(parallel=True, cache=False)
+def divergence(vel, start, nbr, rx, ry, r, re_g, n0_g, ws, wall_vel_offset, out):
+    """(d/n0) sum (u_j - u_i).r_ij w/r^2; the wall term uses u_i - wall_vel_offset (see solver.py)."""
+    for i in prange(out.shape[0]):
+        s = 0.0
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re_g:
+                j = nbr[k]
+                s += ((vel[j, 0] - vel[i, 0]) * rx[k] + (vel[j, 1] - vel[i, 1]) * ry[k]) * weight(r[k], re_g) / (r[k] * r[k])
+        s -= (vel[i, 0] - wall_vel_offset[0]) * ws[i, WS_GX] + (vel[i, 1] - wall_vel_offset[1]) * ws[i, WS_GY]
+        out[i] = 2.0 / n0_g * s
+
+
+@njit(cache=True)
+def _wall_gradient_direct(i, pi, pmin, rhoi, gravity, wcount, wdist, wnx, wny, l0, re_g):
+    """sum over virtual wall particles of (max(p_w, 0) - p_min) r_ij w/r^2, p_w hydrostatic from p_i;
+    later contacts skip virtual particles behind earlier walls (corners count once)."""
+    kmax = int(np.ceil(re_g / l0)) + 1
+    gx = 0.0
+    gy = 0.0
+    for c in range(wcount[i]):
+        d = max(wdist[i, c], 0.0)
+        ax, ay = wnx[i, c], wny[i, c]
+        tx, ty = -ay, ax
+        for ix in range(-kmax, kmax + 1):
+            for iy in range(0, kmax + 1):
+                rx = ix * l0 * tx - (d + (0.5 + iy) * l0) * ax
+                ry = ix * l0 * ty - (d + (0.5 + iy) * l0) * ay
+                rr = np.sqrt(rx * rx + ry * ry)
+                if rr >= re_g:
+                    continue
+                behind = False
+                for e in range(c):
+                    if max(wdist[i, e], 0.0) + rx * wnx[i, e] + ry * wny[i, e] < 0.0:
+                        behind = True
+                if behind:
+                    continue
+                pw = max(pi + rhoi * (gravity[0] * rx + gravity[1] * ry), 0.0)
+                f = (pw - pmin) * weight(rr, re_g) / (rr * rr)
+                gx += f * rx
+                gy += f * ry
+    return gx, gy
+
+
+@njit(parallel=True, cache=False)
+def pressure_gradient(p, rho, gravity, start, nbr, rx, ry, r, re_g, n0_g, ws, wcount, wdist, wnx, wny, l0, grad):
+    """grad p with the minimum-pressure form (Koshizuka 1998) and hydrostatic wall pressure."""
+    gnorm = max(np.sqrt(gravity[0] ** 2 + gravity[1] ** 2), 1e-12)
+    for i in prange(p.shape[0]):
+        pmin = p[i]
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re_g and p[nbr[k]] < pmin:
+                pmin = p[nbr[k]]
+        gx = 0.0
+        gy = 0.0
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re_g:
+                f = (p[nbr[k]] - pmin) * weight(r[k], re_g) / (r[k] * r[k])
+                gx += f * rx[k]
+                gy += f * ry[k]
+        if wcount[i] > 0 and p[i] < rho[i] * gnorm * re_g:
+            # near the free surface the extrapolated p_w turns negative on the upper virtual
+            # particles and would pull particles onto the wall: sum them directly with p_w >= 0
+            wx, wy = _wall_gradient_direct(i, p[i], pmin, rho[i], gravity, wcount, wdist, wnx, wny, l0, re_g)
+            gx += wx
+            gy += wy
+        else:
+            dp = p[i] - pmin
+            gx += dp * ws[i, WS_GX] + rho[i] * (ws[i, WS_MXX] * gravity[0] + ws[i, WS_MXY] * gravity[1])
+            gy += dp * ws[i, WS_GY] + rho[i] * (ws[i, WS_MXY] * gravity[0] + ws[i, WS_MYY] * gravity[1])
+        grad[i, 0] = 2.0 / n0_g * gx
+        grad[i, 1] = 2.0 / n0_g * gy
+
+
+@njit(parallel=True, cache=False)
+def wall_load(p, wcount, wdist, wnx, wny, wgrp, group, table, inv_dx, l0, n0_g, load):
+    """Force per unit width (N/m) each particle exerts on the walls of ``group``.
+
+    Symmetric form (p_i + p_w) with p_w = p_i: on a lattice it integrates to the
+    wall pressure exactly (sum over the particles = integral of p along the wall).
+    """
+    for i in prange(p.shape[0]):
+        lx = 0.0
+        ly = 0.0
+        for c in range(wcount[i]):
+            if wgrp[i, c] == group:
+                q = max(wdist[i, c], 0.0) / l0
+                s = inv_dx * q
+                k = min(int(s), table.shape[1] - 2)
+                f = s - k
+                g = ((1.0 - f) * table[3, k] + f * table[3, k + 1]) / l0
+                a = 2.0 * p[i] * g * 2.0 / n0_g * l0 * l0
+                lx -= a * wnx[i, c]
+                ly -= a * wny[i, c]
+        load[i, 0] = lx
+        load[i, 1] = ly
+
+
+@njit(parallel=True, cache=False)
+def shear_rate(vel, start, nbr, rx, ry, r, re_g, n0_g, ws, out):
+    """gammadot = sqrt(2 D:D), D = sym(grad u), grad u from the MPS gradient model (no-slip walls)."""
+    for i in prange(out.shape[0]):
+        a = 0.0  # du/dx
+        b = 0.0  # du/dy
+        c = 0.0  # dv/dx
+        d = 0.0  # dv/dy
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re_g:
+                j = nbr[k]
+                f = weight(r[k], re_g) / (r[k] * r[k])
+                du = vel[j, 0] - vel[i, 0]
+                dv = vel[j, 1] - vel[i, 1]
+                a += du * rx[k] * f
+                b += du * ry[k] * f
+                c += dv * rx[k] * f
+                d += dv * ry[k] * f
+        a -= vel[i, 0] * ws[i, WS_GX]
+        b -= vel[i, 0] * ws[i, WS_GY]
+        c -= vel[i, 1] * ws[i, WS_GX]
+        d -= vel[i, 1] * ws[i, WS_GY]
+        s = 2.0 / n0_g
+        d12 = 0.5 * s * (b + c)
+        out[i] = np.sqrt(2.0 * ((s * a) ** 2 + (s * d) ** 2 + 2.0 * d12 * d12))
+
+
+@njit(parallel=True, cache=False)
+def laplacian(phi, start, nbr, r, re_lap, coef, out):
+    """(2d/(lambda n0)) sum (phi_j - phi_i) w, no wall term (operator tests)."""
+    for i in prange(out.shape[0]):
+        s = 0.0
+        for k in range(start[i], start[i + 1]):
+            s += (phi[nbr[k]] - phi[i]) * weight(r[k], re_lap)
+        out[i] = coef * s
+
+
+@njit(parallel=True, cache=False)
+def plain_gradient(phi, start, nbr, rx, ry, r, re_g, n0_g, out):
+    """(d/n0) sum (phi_j - phi_i) r_ij w/r^2 (operator tests)."""
+    for i in prange(out.shape[0]):
+        gx = 0.0
+        gy = 0.0
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re_g:
+                f = (phi[nbr[k]] - phi[i]) * weight(r[k], re_g) / (r[k] * r[k])
+                gx += f * rx[k]
+                gy += f * ry[k]
+        out[i, 0] = 2.0 / n0_g * gx
+        out[i, 1] = 2.0 / n0_g * gy
+
+
+@njit(parallel=True, cache=False)
+def viscous_acceleration(vel, eta, rho, start, nbr, r, re_lap, coef, ws, acc):
+    """Explicit viscous acceleration, harmonic-mean pair viscosity, no-slip walls."""
+    for i in prange(vel.shape[0]):
+        ax = 0.0
+        ay = 0.0
+        for k in range(start[i], start[i + 1]):
+            w = weight(r[k], re_lap)
+            if w > 0.0:
+                j = nbr[k]
+                e = 2.0 * eta[i] * eta[j] / (eta[i] + eta[j])
+                ax += e * (vel[j, 0] - vel[i, 0]) * w
+                ay += e * (vel[j, 1] - vel[i, 1]) * w
+        z = ws[i, WS_ZL]
+        acc[i, 0] = coef * (ax - eta[i] * z * vel[i, 0]) / rho[i]
+        acc[i, 1] = coef * (ay - eta[i] * z * vel[i, 1]) / rho[i]

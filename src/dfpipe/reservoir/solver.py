@@ -1,0 +1,258 @@
+"""The semi-implicit MPS time step.
+
+One step (Koshizuka & Oka 1996, with the choices documented in docs/reservoir.md):
+1. effective viscosity from the shear rate of u^n; u* = u^n + dt (g + viscous term),
+   explicit when dt*nu*c is small, otherwise one implicit (sparse CG) solve per component;
+2. x* = x^n + dt u*, collisions, wall push-out;
+3. neighbour search at x*, number density n*, free surface n* < beta n0;
+4. PPE  -(1/rho) lap p + alpha p/dt^2 = -div u*/dt + gamma (n* - n0)/(n0 dt^2)
+   (Neumann walls with hydrostatic wall pressure, p = 0 on the free surface), p >= 0;
+5. u = u* - dt grad p/rho, x = x* - dt^2 grad p/rho.
+"""
+
+from __future__ import annotations
+
+import logging
+import time
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dfpipe.errors import SolverError
+from dfpipe.reservoir import linear
+from dfpipe.reservoir.collision import collide
+from dfpipe.reservoir.kernel import Reference, make_reference
+from dfpipe.reservoir.material import effective_viscosity
+from dfpipe.reservoir.neighbours import NeighbourList
+from dfpipe.reservoir.operators import (
+    divergence,
+    number_density,
+    pressure_gradient,
+    shear_rate,
+    wall_load,
+    viscous_acceleration,
+)
+from dfpipe.reservoir.walls import Contacts, Walls, push_out_of_walls
+
+log = logging.getLogger("dfpipe.reservoir")
+
+
+@dataclass
+class Settings:
+    """Numerical parameters (SI units; radii and distances in units of l0)."""
+
+    l0: float
+    dt_max: float = 2.5e-4
+    courant: float = 0.1
+    gravity: tuple[float, float] = (0.0, -9.81)
+    re_density: float = 2.1
+    re_gradient: float = 2.1
+    re_laplacian: float = 2.1
+    surface_beta: float = 0.97
+    density_relaxation: float = 0.01
+    divergence_weight: float = 1.0
+    surface_ghosts: bool = True
+    compressibility: float = 4.5e-10
+    collision_distance: float = 0.5
+    collision_coefficient: float = 0.2
+    wall_min_distance: float = 0.25
+    pressure_rtol: float = 1e-6
+    viscosity_rtol: float = 1e-6
+    max_iterations: int = 5000
+    explicit_viscosity_limit: float = 0.2
+    regularisation: float = 100.0
+    period: float = 0.0
+    max_speed: float = 100.0
+
+
+@dataclass
+class Materials:
+    """Per phase (index 0 water, 1 debris): density kg/m3, plastic viscosity Pa s, yield stress Pa."""
+
+    density: np.ndarray
+    eta_b: np.ndarray
+    tau_b: np.ndarray
+
+
+@dataclass
+class StepInfo:
+    dt: float
+    pressure_iterations: int
+    viscosity_iterations: int
+    implicit_viscosity: bool
+    surface: int
+
+
+@dataclass
+class Counters:
+    steps: int = 0
+    pressure_iterations: int = 0
+    viscosity_iterations: int = 0
+    implicit_steps: int = 0
+    particle_steps: float = 0.0
+    loop_seconds: float = 0.0
+    timings: dict = field(default_factory=dict)
+
+
+class MPS:
+    """Particles, walls and the time step. Arrays are public and may be read between steps."""
+
+    def __init__(self, settings: Settings, materials: Materials, walls: Walls,
+                 pos: np.ndarray, vel: np.ndarray, phase: np.ndarray, load_group: int = -1):
+        self.s = settings
+        self.mat = materials
+        self.walls = walls
+        self.load_group = int(load_group)
+        self.ref: Reference = make_reference(settings.re_density, settings.re_gradient, settings.re_laplacian)
+        l0 = settings.l0
+        if settings.period and settings.period < 2.0 * settings.re_laplacian * l0:
+            raise SolverError("periodic length shorter than two Laplacian radii")
+        self.re_n, self.re_g, self.re_lap = (settings.re_density * l0, settings.re_gradient * l0,
+                                             settings.re_laplacian * l0)
+        self.coef = self.ref.lap_coef / l0**2
+        self.gravity = np.asarray(settings.gravity, dtype=float)
+        self.nl = NeighbourList(self.re_lap, settings.period)
+        self.contacts = Contacts()
+        self.time = 0.0
+        self.counters = Counters()
+        self.set_particles(pos, vel, phase)
+
+    # -- particle set -------------------------------------------------------------
+    def set_particles(self, pos, vel, phase, pressure=None) -> None:
+        self.pos = np.ascontiguousarray(pos, dtype=float).reshape(-1, 2)
+        self.vel = np.ascontiguousarray(vel, dtype=float).reshape(-1, 2)
+        self.phase = np.ascontiguousarray(phase, dtype=np.int64)
+        n = self.pos.shape[0]
+        self.p = np.zeros(n) if pressure is None else np.ascontiguousarray(pressure, dtype=float)
+        self.rho = self.mat.density[self.phase].astype(float)
+        self.n = np.zeros(n)
+        self.gammadot = np.zeros(n)
+        self.eta = np.zeros(n)
+        self.grad = np.zeros((n, 2))
+        self.load = np.zeros((n, 2))
+        self.surface = np.zeros(n, bool)
+        self._work = np.zeros((n, 2))
+        self._refresh()
+
+    def keep(self, mask: np.ndarray) -> None:
+        """Remove the particles where ``mask`` is False."""
+        self.set_particles(self.pos[mask], self.vel[mask], self.phase[mask], self.p[mask])
+
+    def add(self, pos, vel, phase) -> None:
+        self.set_particles(np.concatenate([self.pos, pos]), np.concatenate([self.vel, vel]),
+                           np.concatenate([self.phase, phase]), np.concatenate([self.p, np.zeros(len(pos))]))
+
+    def _refresh(self) -> None:
+        if self.pos.shape[0] == 0:
+            return
+        self.contacts.update(self.pos, self.walls, self.re_lap)
+        self.contacts.sum_up(self.ref, self.s.l0)
+        self.nl.build(self.pos)
+
+    # -- time step ------------------------------------------------------------------
+    def time_step(self) -> float:
+        umax = float(np.sqrt((self.vel**2).sum(axis=1).max())) if self.pos.shape[0] else 0.0
+        if not np.isfinite(umax) or umax > self.s.max_speed:
+            raise SolverError(f"particle speed {umax:.3g} m/s at t = {self.time:.4f} s (limit {self.s.max_speed} m/s)")
+        return min(self.s.dt_max, self.s.courant * self.s.l0 / umax) if umax > 0 else self.s.dt_max
+
+    def step(self) -> StepInfo:
+        n = self.pos.shape[0]
+        if n == 0:
+            dt = self.s.dt_max
+            self.time += dt
+            return StepInfo(dt, 0, 0, False, 0)
+        t0 = time.perf_counter()
+        dt = self.time_step()
+        s, ref, l0 = self.s, self.ref, self.s.l0
+        inv_dx = 1.0 / ref.table_dx
+        nl, c = self.nl, self.contacts
+        # 1. viscosity
+        shear_rate(self.vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, ref.n0_g, c.sums, self.gammadot)
+        effective_viscosity(self.gammadot, self.phase, self.mat.eta_b, self.mat.tau_b, s.regularisation, self.eta)
+        stiffness = dt * self.coef * ref.n0_lap * float((self.eta / self.rho).max()) * 2.0
+        vit = 0
+        implicit = stiffness > s.explicit_viscosity_limit
+        if implicit:
+            a = linear.viscosity_matrix(nl, self.re_lap, self.eta, self.rho, dt * self.coef, c.sums)
+            ustar = np.empty_like(self.vel)
+            for d in range(2):
+                rhs = self.rho * (self.vel[:, d] + dt * self.gravity[d])
+                ustar[:, d], it, res = linear.solve_spd(a, rhs, self.vel[:, d], s.viscosity_rtol, s.max_iterations)
+                vit += it
+                if res > 10 * s.viscosity_rtol:
+                    raise SolverError(f"viscosity solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
+        else:
+            viscous_acceleration(self.vel, self.eta, self.rho, nl.start, nl.nbr, nl.r, self.re_lap, self.coef,
+                                 c.sums, self._work)
+            ustar = self.vel + dt * (self._work + self.gravity)
+        # 2. predictor positions, collisions, walls
+        self.pos += dt * ustar
+        collide(self.pos, ustar, self.rho, nl.start, nl.nbr, s.period, s.collision_distance * l0,
+                s.collision_coefficient, dt, self._work)
+        c.update(self.pos, self.walls, self.re_lap)
+        push_out_of_walls(self.pos, ustar, c.count, c.dist, c.nx, c.ny, s.wall_min_distance * l0,
+                          s.collision_coefficient)
+        c.sum_up(ref, l0)
+        if s.period:
+            self.pos[:, 0] %= s.period
+        # 3. neighbours, number density, free surface
+        nl.build(self.pos)
+        number_density(nl.start, nl.r, self.re_n, c.sums, self.n)
+        self.surface = self.n < s.surface_beta * ref.n0_n
+        # 4. pressure
+        pit = self._solve_pressure(ustar, dt)
+        # 5. correction
+        pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g,
+                          ref.n0_g, c.sums, c.count, c.dist, c.nx, c.ny, l0, self.grad)
+        wall_load(self.p, c.count, c.dist, c.nx, c.ny, c.grp, self.load_group, ref.table, inv_dx, l0, ref.n0_g,
+                  self.load)
+        acc = self.grad / self.rho[:, None]
+        self.vel = ustar - dt * acc
+        self.pos -= dt * dt * acc
+        c.update(self.pos, self.walls, self.re_lap)
+        push_out_of_walls(self.pos, self.vel, c.count, c.dist, c.nx, c.ny, s.wall_min_distance * l0,
+                          s.collision_coefficient)
+        c.sum_up(ref, l0)
+        if s.period:
+            self.pos[:, 0] %= s.period
+        if not (np.isfinite(self.vel).all() and np.isfinite(self.p).all()):
+            raise SolverError(f"non-finite velocity or pressure at t = {self.time:.4f} s")
+        self.time += dt
+        k = self.counters
+        k.steps += 1
+        k.pressure_iterations += pit
+        k.viscosity_iterations += vit
+        k.implicit_steps += int(implicit)
+        k.particle_steps += n
+        k.loop_seconds += time.perf_counter() - t0
+        return StepInfo(dt, pit, vit, implicit, int(self.surface.sum()))
+
+    def _solve_pressure(self, ustar: np.ndarray, dt: float) -> int:
+        s, ref, nl, c = self.s, self.ref, self.nl, self.contacts
+        n = self.pos.shape[0]
+        unknown = np.full(n, -1, np.int64)
+        inner = np.flatnonzero(~self.surface)
+        unknown[inner] = np.arange(inner.size)
+        if inner.size == 0:
+            self.p[:] = 0.0
+            return 0
+        div = np.empty(n)
+        divergence(ustar, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, ref.n0_g, c.sums, dt * self.gravity, div)
+        n0 = ref.n0_n
+        b = (-s.divergence_weight * div / dt + s.density_relaxation * (self.n - n0) / (n0 * dt * dt))[inner]
+        linear.wall_pressure_source(self.gravity, c.sums, self.coef, unknown, b)
+        a = linear.pressure_matrix(nl, self.re_lap, unknown, inner.size, self.rho, self.coef,
+                                   s.compressibility / dt**2, ref.n0_lap if s.surface_ghosts else 0.0, c.sums)
+        x, it, res = linear.solve_spd(a, b, self.p[inner], s.pressure_rtol, s.max_iterations)
+        if res > 10 * s.pressure_rtol:
+            raise SolverError(f"pressure solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
+        self.p[:] = 0.0
+        self.p[inner] = np.maximum(x, 0.0)
+        return it
+
+    def run_until(self, t_end: float, callback=None) -> None:
+        while self.time < t_end - 1e-12:
+            info = self.step()
+            if callback is not None:
+                callback(self, info)

@@ -1,0 +1,200 @@
+"""Polygon walls: line segments with the fluid on their left.
+
+Each particle records up to ``MAX_CONTACTS`` wall contacts (distance, unit normal
+pointing into the fluid, wall group). A segment counts when the particle's foot
+point lies inside it (face contact); a particle that sees no face but is near a
+segment end (a convex corner) gets one contact with that end point. Inside
+corners therefore see two flat walls whose virtual lattices overlap in the
+corner quadrant: a small over-estimate of the wall weight that pushes fluid
+away from corners rather than into them.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from numba import njit, prange
+
+from dfpipe.reservoir.kernel import table_value, weight
+
+MAX_CONTACTS = 4
+
+
+def polyline_segments(points, group: int = 0) -> tuple[np.ndarray, np.ndarray]:
+    """Segments (S, 4) = ax, ay, bx, by of a polyline with the fluid on its left, and their group ids."""
+    pts = np.asarray(points, dtype=float)
+    seg = np.concatenate([pts[:-1], pts[1:]], axis=1)
+    keep = np.hypot(seg[:, 2] - seg[:, 0], seg[:, 3] - seg[:, 1]) > 0
+    seg = seg[keep]
+    return seg, np.full(len(seg), group, np.int64)
+
+
+@njit(parallel=True, cache=False)
+def wall_contacts(pos, seg, seg_group, reach, count, dist, nx, ny, grp):
+    """Fill the contact arrays; ``dist`` is signed (negative: the particle is inside the wall)."""
+    n = pos.shape[0]
+    for i in prange(n):
+        px, py = pos[i, 0], pos[i, 1]
+        m = 0
+        best = reach
+        bnx, bny, bg = 0.0, 0.0, -1
+        for s in range(seg.shape[0]):
+            ax, ay, bx, by = seg[s, 0], seg[s, 1], seg[s, 2], seg[s, 3]
+            tx, ty = bx - ax, by - ay
+            length2 = tx * tx + ty * ty
+            t = ((px - ax) * tx + (py - ay) * ty) / length2
+            length = np.sqrt(length2)
+            lnx, lny = -ty / length, tx / length  # left normal: into the fluid
+            if 0.0 <= t <= 1.0:
+                sd = (px - ax) * lnx + (py - ay) * lny
+                if -0.33 * reach < sd < reach and m < dist.shape[1]:
+                    dist[i, m] = sd
+                    nx[i, m] = lnx
+                    ny[i, m] = lny
+                    grp[i, m] = seg_group[s]
+                    m += 1
+            else:
+                ex, ey = (ax, ay) if t < 0.0 else (bx, by)
+                dx, dy = px - ex, py - ey
+                d = np.sqrt(dx * dx + dy * dy)
+                # only the fluid side of the segment's line can see its end as a corner
+                if 0.0 < d < best and (dx * lnx + dy * lny) > 0.0:
+                    best = d
+                    bnx, bny, bg = dx / d, dy / d, seg_group[s]
+        if m == 0 and bg >= 0:
+            dist[i, 0] = best
+            nx[i, 0] = bnx
+            ny[i, 0] = bny
+            grp[i, 0] = bg
+            m = 1
+        count[i] = m
+
+
+@njit(parallel=True, cache=False)
+def push_out_of_walls(pos, vel, count, dist, nx, ny, min_dist, restitution):
+    """Particles closer than ``min_dist`` to a wall (or behind it) go back to ``min_dist``;
+    their velocity towards the wall is reflected with the restitution coefficient."""
+    n = pos.shape[0]
+    for i in prange(n):
+        for k in range(count[i]):
+            d = dist[i, k]
+            if d < min_dist:
+                pos[i, 0] += (min_dist - d) * nx[i, k]
+                pos[i, 1] += (min_dist - d) * ny[i, k]
+                dist[i, k] = min_dist
+                un = vel[i, 0] * nx[i, k] + vel[i, 1] * ny[i, k]
+                if un < 0.0:
+                    vel[i, 0] -= (1.0 + restitution) * un * nx[i, k]
+                    vel[i, 1] -= (1.0 + restitution) * un * ny[i, k]
+
+
+class Walls:
+    """All wall segments of a case, with a group id per segment (for load probes)."""
+
+    def __init__(self, segments: np.ndarray, groups: np.ndarray):
+        self.seg = np.ascontiguousarray(segments, dtype=float).reshape(-1, 4)
+        self.group = np.ascontiguousarray(groups, dtype=np.int64)
+
+    @classmethod
+    def from_polylines(cls, polylines: list[tuple[list, int]]) -> "Walls":
+        segs, groups = [], []
+        for points, group in polylines:
+            s, g = polyline_segments(points, group)
+            segs.append(s)
+            groups.append(g)
+        return cls(np.concatenate(segs), np.concatenate(groups))
+
+
+class Contacts:
+    """Per-particle wall contact arrays, reused between steps."""
+
+    def __init__(self):
+        self.resize(0)
+
+    def resize(self, n: int) -> None:
+        self.count = np.zeros(n, np.int64)
+        self.dist = np.zeros((n, MAX_CONTACTS))
+        self.nx = np.zeros((n, MAX_CONTACTS))
+        self.ny = np.zeros((n, MAX_CONTACTS))
+        self.grp = np.zeros((n, MAX_CONTACTS), np.int64)
+        self.sums = np.zeros((n, WALL_SUMS))
+
+    def update(self, pos: np.ndarray, walls: Walls, reach: float) -> None:
+        """Contacts only (cheap); call :meth:`sum_up` before the operators need the wall sums."""
+        if self.count.shape[0] != pos.shape[0]:
+            self.resize(pos.shape[0])
+        if walls.seg.shape[0] == 0:
+            self.count[:] = 0
+            return
+        wall_contacts(pos, walls.seg, walls.group, reach, self.count, self.dist, self.nx, self.ny, self.grp)
+
+    def sum_up(self, ref, l0: float) -> None:
+        wall_sums(self.count, self.dist, self.nx, self.ny, ref.table, 1.0 / ref.table_dx, l0,
+                  ref.re_n * l0, ref.re_g * l0, ref.re_lap * l0, self.sums)
+
+
+# columns of the per-particle wall sums (virtual wall particles j, r_ij = x_j - x_i)
+WS_ZN, WS_ZL, WS_HX, WS_HY, WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY = range(9)
+WALL_SUMS = 9
+
+
+@njit(parallel=True, cache=False)
+def wall_sums(count, dist, nx, ny, table, inv_dx, l0, re_n, re_g, re_lap, out):
+    """Per particle: sum w_n, sum w_lap, sum w_lap r_ij, sum w_g r_ij/r^2, sum w_g r_ij r_ij/r^2
+    over the virtual wall particles of all its contacts.
+
+    One contact is read from the tables; where a particle has several contacts
+    (an inside corner), the virtual particles of a later contact that lie behind
+    an earlier contact's wall line are subtracted, so the corner region counts once.
+    """
+    kmax = int(np.ceil(re_lap / l0)) + 1
+    for i in prange(count.shape[0]):
+        for c in range(WALL_SUMS):
+            out[i, c] = 0.0
+        for c in range(count[i]):
+            q = max(dist[i, c], 0.0) / l0
+            zn = table_value(table, 0, q, inv_dx)
+            zl = table_value(table, 1, q, inv_dx)
+            h = table_value(table, 2, q, inv_dx) * l0
+            g = table_value(table, 3, q, inv_dx) / l0
+            mnn = table_value(table, 4, q, inv_dx)
+            mtt = table_value(table, 5, q, inv_dx)
+            ax, ay = nx[i, c], ny[i, c]
+            tx, ty = -ay, ax
+            out[i, 0] += zn
+            out[i, 1] += zl
+            out[i, 2] -= h * ax
+            out[i, 3] -= h * ay
+            out[i, 4] -= g * ax
+            out[i, 5] -= g * ay
+            out[i, 6] += mnn * ax * ax + mtt * tx * tx
+            out[i, 7] += mnn * ax * ay + mtt * tx * ty
+            out[i, 8] += mnn * ay * ay + mtt * ty * ty
+            if c == 0:
+                continue
+            d = max(dist[i, c], 0.0)
+            for ix in range(-kmax, kmax + 1):
+                for iy in range(0, kmax + 1):
+                    # virtual particle of contact c relative to particle i
+                    rx = ix * l0 * tx - (d + (0.5 + iy) * l0) * ax
+                    ry = ix * l0 * ty - (d + (0.5 + iy) * l0) * ay
+                    r = np.sqrt(rx * rx + ry * ry)
+                    if r >= re_lap:
+                        continue
+                    behind = False
+                    for e in range(c):
+                        # signed distance of the virtual particle to earlier wall e (fluid side > 0)
+                        if max(dist[i, e], 0.0) + rx * nx[i, e] + ry * ny[i, e] < 0.0:
+                            behind = True
+                    if not behind:
+                        continue
+                    out[i, 0] -= weight(r, re_n)
+                    wl = weight(r, re_lap)
+                    out[i, 1] -= wl
+                    out[i, 2] -= wl * rx
+                    out[i, 3] -= wl * ry
+                    wg = weight(r, re_g) / (r * r)
+                    out[i, 4] -= wg * rx
+                    out[i, 5] -= wg * ry
+                    out[i, 6] -= wg * rx * rx
+                    out[i, 7] -= wg * rx * ry
+                    out[i, 8] -= wg * ry * ry
