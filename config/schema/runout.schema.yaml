@@ -125,12 +125,25 @@ properties:
         type: number
         minimum: 1.5
         default: 2.0
-        description: A particle whose volume grows past this multiple of the initial mean particle volume splits into 4.
+        description: A particle whose volume grows (by entrainment) past this multiple of its initial volume splits into 4.
       split_area_ratio:
         type: number
         minimum: 0
         default: 0.0
         description: Also split where a particle's area V/d exceeds this multiple of spacing^2 (0 = off).
+      split_stretch_ratio:
+        type: number
+        minimum: 0
+        default: 0.0
+        description: >
+          Experimental (off by default): split a particle in 2 along its stretch direction once
+          its Lagrangian area exceeds this multiple of its cross-stretch spacing squared. It
+          improves the dam-break front only slightly and can destabilise entraining flows.
+      min_split_volume_ratio:
+        type: number
+        minimum: 0
+        default: 0.0625
+        description: Stretch splitting stops below this fraction of the initial mean particle volume.
       max_particles:
         type: integer
         minimum: 1

@@ -17,6 +17,7 @@ BED = {"areas": [{"box": [0, 0, 1, 1]}], "friction_angle_deg": 30.0, "cohesion":
 
 
 def scene_with(bed=BED, **runout):
+    runout.setdefault("particles", {"spacing": 0.5})
     runout.setdefault("friction", {"friction_angle_deg": 8.0, "manning_n": 0.03})
     s = {"name": "entrain", "runout": validate(runout, "runout.schema.yaml", "test")}
     if bed:

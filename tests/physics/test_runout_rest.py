@@ -11,6 +11,7 @@ from dfpipe.scene import validate
 
 
 def scene_with(**runout):
+    runout.setdefault("particles", {"spacing": 0.5})
     return {"name": "rest", "runout": validate(runout, "runout.schema.yaml", "test")}
 
 

@@ -12,6 +12,7 @@ from dfpipe.scene import validate
 
 
 def scene_with(**runout):
+    runout.setdefault("particles", {"spacing": 0.5})
     return {"name": "stiff", "runout": validate(runout, "runout.schema.yaml", "test")}
 
 

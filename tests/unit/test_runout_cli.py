@@ -24,7 +24,7 @@ def case(tmp_path):
              "release": [{"box": [0, -5, 7, 5], "thickness": 0.5}],
              "erodible_bed": {"areas": [{"box": [9, -5, 26, 5], "depth": 0.05}], "pore_pressure_ratio": 0.5},
              "gauges": [{"name": "mid", "line": [[20.0, -6.0], [20.0, 6.0]]}],
-             "runout": {"time": {"end_time": 4.0, "output_interval": 1.0}}}
+             "runout": {"time": {"end_time": 4.0, "output_interval": 1.0}, "particles": {"spacing": 0.5}}}
     spath = tmp_path / "cli.yaml"
     spath.write_text(yaml.safe_dump(scene))
     return tmp_path, spath, tpath, scene
@@ -63,7 +63,8 @@ def test_gauge_discharge_integrates_to_the_volume_passed(case):
     rel = terrain["release_thickness"]
     terrain["release_thickness"] = rel.where((terrain["x"] > 4.0) & (abs(terrain["y"]) < 4.0), 0.0)
     scene = {"name": "g", "gauges": [{"name": "mid", "line": [[20.0, -15.0], [20.0, 15.0]]}],
-             "runout": validate({"time": {"end_time": 4.0, "output_interval": 1.0}}, "runout.schema.yaml", "t")}
+             "runout": validate({"time": {"end_time": 4.0, "output_interval": 1.0}, "particles": {"spacing": 0.5}},
+                                       "runout.schema.yaml", "t")}
     res = simulate(terrain, scene, snapshots=True)
     ds = res.dataset
     assert float(ds["outflow_volume"][-1]) == 0.0

@@ -7,9 +7,15 @@ import math
 import numba as nb
 import numpy as np
 
+from dfpipe.runout.dispatch import particle_loop
+
 # rows of the particle state (permuted together into cell order every step)
-X, Y, UX, UY, UZ, VOL, D, ELL, DIV = range(9)
-NFIELD = 9
+# AREA: kinematic (Lagrangian) horizontal area, dA/dt = A div u; PERP: the spacing across
+# the direction the particle is stretched in (both drive splitting along the stretch)
+# VREF: the particle's volume at its creation (seeding or split), the reference of the
+# entrainment split threshold
+X, Y, UX, UY, UZ, VOL, D, ELL, DIV, AREA, PERP, VREF = range(12)
+NFIELD = 12
 
 
 def seed(release: np.ndarray, valid: np.ndarray, nz_cell: np.ndarray, x: np.ndarray, y: np.ndarray,
@@ -55,40 +61,79 @@ def keep_inside(x, y, vol, n, x0, y0, dx, dy, nxg, nyg, valid, keep):
     return out
 
 
+@nb.njit(inline="always")
+def _wants(state, i, v_split, a_split, stretch, v_min):
+    """0: keep; 4: grown by entrainment (volume, v_split times its own initial volume) or
+    area; 2: stretched in one direction."""
+    v = state[VOL, i]
+    if v > v_split * state[VREF, i] or (a_split > 0.0 and v / state[D, i] > a_split):
+        return 4
+    if stretch > 0.0 and v > v_min and state[AREA, i] > stretch * state[PERP, i] ** 2:
+        return 2
+    return 0
+
+
 @nb.njit(cache=True)
-def count_splits(state, n, v_split, a_split):
+def count_splits(state, n, v_split, a_split, stretch, v_min):
     c = 0
     for i in range(n):
-        v = state[VOL, i]
-        if v > v_split or (a_split > 0.0 and v / state[D, i] > a_split):
-            c += 1
+        c += _wants(state, i, v_split, a_split, stretch, v_min) > 0
     return c
 
 
 @nb.njit(cache=True)
-def split(state, n, v_split, a_split, limit):
-    """Split a particle that grew too large into 4 of a quarter volume, on a square of
-    half its size around it (the lattice it would have had at half the spacing), with
-    its velocity and depth. Returns the new particle count (at most ``limit``)."""
+def split(state, n, v_split, a_split, stretch, v_min, sxx, syy, sxy, cell, no_split, limit):
+    """Split particles that grew too large (volume or area past their thresholds) into 4 of
+    a quarter volume on a square of half their size, and particles stretched to an aspect
+    ratio past ``stretch`` into 2 along the stretch direction (largest eigenvector of the
+    strain rate), so the resolution follows the flow. Daughters keep velocity and depth.
+    Particles in cells flagged in ``no_split`` (next to gauge lines) wait, so that no
+    daughter is placed across a line uncounted.
+    Returns the new particle count (at most ``limit``)."""
     m = n
     for i in range(n):
-        v = state[VOL, i]
-        a = v / state[D, i]
-        if not (v > v_split or (a_split > 0.0 and a > a_split)):
+        kind = _wants(state, i, v_split, a_split, stretch, v_min)
+        if kind == 0 or no_split[cell[i]] > 0:
             continue
-        if m + 3 > limit:
+        if m + kind - 1 > limit:
             break
-        off = 0.25 * math.sqrt(a)
+        v = state[VOL, i]
         xi, yi = state[X, i], state[Y, i]
-        ell = 0.5 * state[ELL, i]
-        for k in range(1, 4):
+        for k in range(1, kind):
             for f in range(state.shape[0]):
                 state[f, m + k - 1] = state[f, i]
-        for k in range(4):
-            t = i if k == 0 else m + k - 1
-            state[X, t] = xi + (off if k % 2 == 0 else -off)
-            state[Y, t] = yi + (off if k < 2 else -off)
-            state[VOL, t] = 0.25 * v
-            state[ELL, t] = ell
-        m += 3
+        if kind == 4:
+            off = 0.25 * math.sqrt(v / state[D, i])
+            ell = 0.5 * state[ELL, i]
+            for k in range(4):
+                t = i if k == 0 else m + k - 1
+                state[X, t] = xi + (off if k % 2 == 0 else -off)
+                state[Y, t] = yi + (off if k < 2 else -off)
+                state[VOL, t] = 0.25 * v
+                state[VREF, t] = 0.25 * v
+                state[ELL, t] = ell
+                state[AREA, t] = 0.25 * state[AREA, i] if k > 0 else state[AREA, t]
+                state[PERP, t] = 0.5 * state[PERP, i] if k > 0 else state[PERP, t]
+            state[AREA, i] *= 0.25
+            state[PERP, i] *= 0.5
+        else:
+            ang = 0.5 * math.atan2(2.0 * sxy[i], sxx[i] - syy[i])
+            off = 0.25 * state[AREA, i] / state[PERP, i]
+            ex, ey = off * math.cos(ang), off * math.sin(ang)
+            t = m
+            state[X, i], state[Y, i] = xi + ex, yi + ey
+            state[X, t], state[Y, t] = xi - ex, yi - ey
+            for q in (i, t):
+                state[VOL, q] = 0.5 * v
+                state[VREF, q] = 0.5 * v
+                state[AREA, q] = 0.5 * state[AREA, q] if q == t else state[AREA, q]
+                state[ELL, q] = state[ELL, q] * 0.7071067811865476
+            state[AREA, i] *= 0.5
+        m += kind - 1
     return m
+
+
+@particle_loop()
+def stretch_area(area, div, n, dt):
+    for i in nb.prange(n):
+        area[i] *= math.exp(min(max(div[i] * dt, -0.5), 0.5))

@@ -19,7 +19,7 @@ import numpy as np
 from dfpipe.errors import SolverError
 from dfpipe.runout import bed, maps, particles, physics, sph
 from dfpipe.runout.dispatch import particle_loop, use_parallel
-from dfpipe.runout.particles import D, DIV, ELL, NFIELD, UX, UY, UZ, VOL, X, Y
+from dfpipe.runout.particles import AREA, D, DIV, ELL, NFIELD, PERP, UX, UY, UZ, VOL, VREF, X, Y
 from dfpipe.runout.params import Params
 
 
@@ -74,7 +74,7 @@ class Buffers:
     """Particle arrays with spare capacity; two state copies for the cell-order permutation."""
 
     TEMP = ("b", "bx", "by", "nz", "gn", "h", "k", "pc", "snd", "fx", "fy", "rate", "resid",
-            "demand", "xold", "yold", "speed", "omega")
+            "demand", "xold", "yold", "speed", "omega", "sxx", "syy", "sxy")
 
     def __init__(self, cap: int):
         self.cap = cap
@@ -142,9 +142,13 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     s[X, :n], s[Y, :n], s[VOL, :n], s[D, :n] = px, py, pv, pd
     ell0 = p.eta * spacing
     s[ELL, :n] = ell0
+    s[AREA, :n] = spacing * spacing
+    s[PERP, :n] = spacing
+    s[VREF, :n] = pv
     ell_cap = p.ell_ratio * ell0
-    v_split = p.split_volume_ratio * float(pv.mean())
+    v_split = p.split_volume_ratio
     a_split = p.split_area_ratio * spacing * spacing
+    v_min_stretch = p.min_split_volume_ratio * float(pv.mean())
 
     entrain = erodible is not None and p.bed_tan_phi is not None
     left = (np.where(valid, erodible, 0.0) * area).ravel().astype(np.float64) if entrain else np.zeros(nx * ny)
@@ -271,7 +275,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             hit = False
         # 5. forces, entrainment demand, kick
         sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.pc, buf.omega, buf.snd, n, p.alpha,
-                   xmin, ymin, cs, ncx, ncy, buf.start, buf.fx, buf.fy, s[DIV])
+                   xmin, ymin, cs, ncx, ncy, buf.start, buf.fx, buf.fy, s[DIV], buf.sxx, buf.syy, buf.sxy)
         if entrain:
             physics.entrainment_demand(s[UX], s[UY], s[UZ], s[VOL], buf.h, buf.gn, buf.cell, n, dt, g, p.model,
                                        p.p0, p.p1, p.rho, p.h_min, left, p.bed_tan_phi, p.bed_cohesion,
@@ -295,13 +299,16 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         physics.drift(s[X], s[Y], s[UX], s[UY], n, dt, buf.xold, buf.yold)
         if ngauge:
             maps.gauge_crossings(buf.xold, buf.yold, s[X], s[Y], s[VOL], buf.cell, n, cross_mask, segs, gauge_flux)
-        if entrain or a_split > 0:
-            c = particles.count_splits(s, n, v_split, a_split)
+        particles.stretch_area(s[AREA], s[DIV], n, dt)
+        if entrain or a_split > 0 or p.split_stretch_ratio > 0:
+            c = particles.count_splits(s, n, v_split, a_split, p.split_stretch_ratio, v_min_stretch)
             if c and n < p.max_particles:
                 if n + 3 * c > buf.cap:
                     buf.grow(max(2 * buf.cap, n + 3 * c + 1024))
                     s = buf.state
-                n = particles.split(s, n, v_split, a_split, min(p.max_particles, buf.cap))
+                n = particles.split(s, n, v_split, a_split, p.split_stretch_ratio, v_min_stretch,
+                                    buf.sxx, buf.syy, buf.sxy, buf.cell, cross_mask,
+                                    min(p.max_particles, buf.cap))
         t = t_next if hit else t + dt
         step += 1
         if step >= p.max_steps:

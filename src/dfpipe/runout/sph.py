@@ -129,7 +129,7 @@ def depth_newton(x, y, vol, d, ell, n, eta, ell_cap, xmin, ymin, cs, ncx, ncy, s
 # ---------------------------------------------------------------- force pass
 @particle_loop()
 def forces(x, y, ux, uy, vol, d, ell, pc, omega, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start,
-           fx, fy, div):
+           fx, fy, div, sxx, syy, sxy):
     """Horizontal pressure + viscosity force per unit mass, and velocity divergence.
 
     f_i = -sum_j V_j [ pc_i/(2 Omega_i) grad W(ell_i) + pc_j/(2 Omega_j) grad W(ell_j) + Pi_ij grad W_mean ],
@@ -138,6 +138,7 @@ def forces(x, y, ux, uy, vol, d, ell, pc, omega, snd, n, alpha, xmin, ymin, cs, 
     pc = k g_n cos(theta) turns the horizontal depth gradient into the Savage-Hutter
     pressure gradient k g cos(theta) grad h; Pi is Monaghan's artificial viscosity
     (only between approaching particles), with sound speed snd = sqrt(k g_n h).
+    Also the strain rate (sxx, syy, sxy; its trace is div) for splitting along the stretch.
     """
     for i in nb.prange(n):
         xi = x[i]
@@ -147,7 +148,9 @@ def forces(x, y, ux, uy, vol, d, ell, pc, omega, snd, n, alpha, xmin, ymin, cs, 
         uyi = uy[i]
         ax = 0.0
         ay = 0.0
-        dv = 0.0
+        lxx = 0.0
+        lyy = 0.0
+        lxy = 0.0
         cx = min(int((xi - xmin) / cs), ncx - 1)
         cy = min(int((yi - ymin) / cs), ncy - 1)
         for gy in range(max(cy - 1, 0), min(cy + 2, ncy)):
@@ -176,7 +179,13 @@ def forces(x, y, ux, uy, vol, d, ell, pc, omega, snd, n, alpha, xmin, ymin, cs, 
                     coef -= alpha * 0.5 * (snd[i] + snd[j]) * mu / (0.5 * (d[i] + d[j]))
                 ax -= vol[j] * (press + coef * dw) * dx
                 ay -= vol[j] * (press + coef * dw) * dy
-                dv -= vol[j] * vdr * dwi / r
+                g = vol[j] * dwi / r
+                lxx -= g * dux * dx
+                lyy -= g * duy * dy
+                lxy -= 0.5 * g * (dux * dy + duy * dx)
         fx[i] = ax
         fy[i] = ay
-        div[i] = dv / d[i]
+        div[i] = (lxx + lyy) / d[i]
+        sxx[i] = lxx / d[i]
+        syy[i] = lyy / d[i]
+        sxy[i] = lxy / d[i]
