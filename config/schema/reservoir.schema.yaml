@@ -1,4 +1,100 @@
 $schema: "https://json-schema.org/draft/2020-12/schema"
 $id: reservoir.schema.yaml
-title: reservoir block (to be completed by the reservoir stage)
+title: reservoir block of a scene (2-D MPS section of a debris flow entering a reservoir)
+description: >
+  A vertical section (unit width) through the approach slope, the reservoir basin and its
+  embankment, simulated with the MPS method (docs/reservoir.md). Lengths in metres at the
+  model (section) scale; the design factors tau_B, eta_B, slope_deg and water_level can be
+  overridden per case on the command line.
 type: object
+additionalProperties: false
+properties:
+  footprint:
+    $ref: terrain.schema.yaml#/$defs/geometry
+    description: Map area of the reservoir on the terrain (box, polygon or raster); the terrain stage rasterises it as reservoir_mask.
+  inlet_gauge:
+    type: string
+    pattern: "^[A-Za-z0-9_]+$"
+    description: Name of the scene gauge at the reservoir inlet whose runout hydrograph feeds the inflow source.
+  slope_deg:
+    type: number
+    minimum: 0
+    maximum: 60
+    default: 10.0
+    description: Approach slope angle theta (degrees).
+  water_level:
+    type: number
+    minimum: 0
+    default: 0.18
+    description: Water level above the basin floor (m); 0 = empty reservoir, at most the crest height.
+  geometry:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      slope_length: {type: number, exclusiveMinimum: 0, default: 3.0, description: "Length of the approach slope along the slope (m)."}
+      basin_length: {type: number, minimum: 0, default: 1.0, description: "Flat basin floor between the slope toe and the embankment's upstream toe (m)."}
+      crest_height: {type: number, exclusiveMinimum: 0, default: 0.3, description: "Embankment crest height above the basin floor (m)."}
+      crest_width: {type: number, exclusiveMinimum: 0, default: 0.16, description: "Crest width (m), at least 2 l0."}
+      upstream_face_slope: {type: number, minimum: 0, default: 1.0, description: "Upstream face slope, horizontal:vertical (0 = vertical wall)."}
+      downstream_face_slope: {type: number, minimum: 0, default: 1.0, description: "Downstream face slope, horizontal:vertical."}
+      downstream_length: {type: number, minimum: 0, default: 0.3, description: "Floor beyond the downstream toe (m); particles past the crest are counted as overflow and removed."}
+  debris:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: Bingham debris, eta = tau_B/gammadot + eta_B (Papanastasiou-regularised).
+    properties:
+      tau_B: {type: number, minimum: 0, default: 15.0, description: "Bingham yield stress (Pa)."}
+      eta_B: {type: number, exclusiveMinimum: 0, default: 0.3, description: "Plastic (post-yield) viscosity (Pa s)."}
+      density: {type: number, exclusiveMinimum: 0, description: "Debris bulk density (kg m-3); if absent it follows from C_v and G_s."}
+      C_v: {type: number, minimum: 0, maximum: 1, default: 0.3, description: "Solid volume concentration (-), used when density and concentration_law are absent; density = rho_w (1 + C_v (G_s - 1)) must not exceed the value at C_v = 0.65."}
+      G_s: {type: number, exclusiveMinimum: 1, default: 2.65, description: "Specific gravity of the solids (-)."}
+      concentration_law:
+        type: object
+        additionalProperties: false
+        required: [alpha, beta]
+        description: "If given, C_v follows from tau_B = alpha exp(beta C_v) (O'Brien & Julien 1988 form, SI), so each design point gets its own density."
+        properties:
+          alpha: {type: number, exclusiveMinimum: 0, description: "Coefficient alpha (Pa)."}
+          beta: {type: number, exclusiveMinimum: 0, description: "Exponent beta (-), natural base."}
+  water:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      density: {type: number, exclusiveMinimum: 0, default: 1000.0, description: "Water density (kg m-3)."}
+      viscosity: {type: number, exclusiveMinimum: 0, default: 0.001, description: "Water dynamic viscosity (Pa s)."}
+  source:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      type:
+        enum: [block, inflow]
+        default: block
+        description: "block: a debris block at rest at the top of the slope; inflow: debris injected at the top of the slope from the runout gauge hydrograph (inlet_gauge)."
+      block_area: {type: number, exclusiveMinimum: 0, default: 0.3, description: "Block area in the section (m2 per unit width)."}
+      block_thickness: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Block thickness normal to the slope (m)."}
+      length_scale: {type: number, exclusiveMinimum: 0, default: 1.0, description: "Froude length scale field/model for the inflow hydrograph: h/L, U/sqrt(L), t/sqrt(L), q/L^1.5."}
+  numerics:
+    type: object
+    additionalProperties: false
+    default: {}
+    properties:
+      l0: {type: number, exclusiveMinimum: 0, default: 0.04, description: "Particle spacing (m)."}
+      dt: {type: number, exclusiveMinimum: 0, default: 0.00025, description: "Largest time step (s); smaller when the Courant number demands."}
+      courant: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "Courant number max|u| dt/l0."}
+      end_time: {type: number, exclusiveMinimum: 0, default: 6.0, description: "Simulated time (s, model scale)."}
+      output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "Interval of the probe time series (s); loads and discharges are averaged over it."}
+      snapshot_interval: {type: number, exclusiveMinimum: 0, default: 0.5, description: "Interval of the particle snapshots (s)."}
+      collision_coefficient: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Restitution coefficient e of the collision model (the abstract's 'parameter for collision condition')."}
+      collision_distance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "Collision distance (in l0)."}
+      regularisation: {type: number, exclusiveMinimum: 0, default: 100.0, description: "Papanastasiou exponent m (s): eta = eta_B + tau_B (1 - exp(-m gammadot))/gammadot, at most eta_B + m tau_B."}
+      density_relaxation: {type: number, minimum: 0, maximum: 1, default: 0.01, description: "Weight gamma of the density-deviation term in the PPE source (-)."}
+      compressibility: {type: number, minimum: 0, default: 4.5e-10, description: "Quasi-compressibility alpha (Pa-1) on the PPE diagonal."}
+      surface_beta: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.97, description: "Free surface where n < beta n0."}
+      pressure_rtol: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: "Relative residual of the pressure CG solve."}
+      viscosity_rtol: {type: number, exclusiveMinimum: 0, default: 1.0e-6, description: "Relative residual of the implicit viscosity CG solve."}
+      max_iterations: {type: integer, minimum: 1, default: 5000, description: "CG iteration limit; not converging stops the run with a solver error."}
+      max_speed: {type: number, exclusiveMinimum: 0, default: 50.0, description: "A particle faster than this (m/s) stops the run with a solver error."}

@@ -15,7 +15,7 @@ import scipy.sparse as sp
 from numba import njit, prange
 
 from dfpipe.reservoir.kernel import weight
-from dfpipe.reservoir.walls import WS_HX, WS_HY, WS_ZL
+from dfpipe.reservoir.walls import WALL_SUMS, WS_HX, WS_HY, WS_ZL, WS_ZV
 
 
 @njit(parallel=True, cache=False)
@@ -68,7 +68,7 @@ def _fill_viscosity(start, nbr, r, re, eta, rho, coef_dt, ws, indptr, indices, d
     for i in prange(n):
         pos = indptr[i]
         indices[pos] = i
-        diag = rho[i] + coef_dt * eta[i] * ws[i, WS_ZL]
+        diag = rho[i] + coef_dt * eta[i] * ws[i, WS_ZV]
         m = 1
         for q in range(start[i], start[i + 1]):
             w = weight(r[q], re)
@@ -104,7 +104,7 @@ def pressure_matrix(nl, re, unknown, n_unknown, rho, coef, diag_extra, ghost_n0=
     indices = np.empty(nnz, np.int64)
     data = np.empty(nnz)
     if ws is None:
-        ws = np.zeros((unknown.shape[0], 9))
+        ws = np.zeros((unknown.shape[0], WALL_SUMS))
     _fill_pressure(nl.start, nl.nbr, nl.r, re, unknown, rho, coef, diag_extra, ghost_n0, ws, indptr, indices, data)
     return sp.csr_matrix((data, indices, indptr), shape=(n_unknown, n_unknown))
 

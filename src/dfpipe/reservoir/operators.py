@@ -5,7 +5,8 @@ and the per-particle wall sums ``ws`` (walls.wall_sums). Radii ``re_*`` are in
 metres; d = 2. Virtual wall particles carry:
 - number density: the tabulated wall weight Z(r_iw);
 - gradient: p_w = p_i + rho_i g.(x_w - x_i) (hydrostatic extrapolation);
-- divergence / velocity gradient / viscosity: wall velocity 0 (no penetration, no slip).
+- divergence: wall velocity 0 (no penetration);
+- velocity gradient / viscosity: no slip, virtual velocity extrapolated to 0 on the wall (walls.py).
 """
 
 from __future__ import annotations
@@ -14,7 +15,7 @@ import numpy as np
 from numba import njit, prange
 
 from dfpipe.reservoir.kernel import weight
-from dfpipe.reservoir.walls import WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY, WS_ZL, WS_ZN
+from dfpipe.reservoir.walls import WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY, WS_SX, WS_SY, WS_ZN, WS_ZV
 
 
 @njit(parallel=True, cache=False)
@@ -142,10 +143,10 @@ def shear_rate(vel, start, nbr, rx, ry, r, re_g, n0_g, ws, out):
                 b += du * ry[k] * f
                 c += dv * rx[k] * f
                 d += dv * ry[k] * f
-        a -= vel[i, 0] * ws[i, WS_GX]
-        b -= vel[i, 0] * ws[i, WS_GY]
-        c -= vel[i, 1] * ws[i, WS_GX]
-        d -= vel[i, 1] * ws[i, WS_GY]
+        a += vel[i, 0] * ws[i, WS_SX]
+        b += vel[i, 0] * ws[i, WS_SY]
+        c += vel[i, 1] * ws[i, WS_SX]
+        d += vel[i, 1] * ws[i, WS_SY]
         s = 2.0 / n0_g
         d12 = 0.5 * s * (b + c)
         out[i] = np.sqrt(2.0 * ((s * a) ** 2 + (s * d) ** 2 + 2.0 * d12 * d12))
@@ -189,6 +190,6 @@ def viscous_acceleration(vel, eta, rho, start, nbr, r, re_lap, coef, ws, acc):
                 e = 2.0 * eta[i] * eta[j] / (eta[i] + eta[j])
                 ax += e * (vel[j, 0] - vel[i, 0]) * w
                 ay += e * (vel[j, 1] - vel[i, 1]) * w
-        z = ws[i, WS_ZL]
+        z = ws[i, WS_ZV]
         acc[i, 0] = coef * (ax - eta[i] * z * vel[i, 0]) / rho[i]
         acc[i, 1] = coef * (ay - eta[i] * z * vel[i, 1]) / rho[i]

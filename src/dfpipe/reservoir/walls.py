@@ -133,14 +133,19 @@ class Contacts:
 
 
 # columns of the per-particle wall sums (virtual wall particles j, r_ij = x_j - x_i)
-WS_ZN, WS_ZL, WS_HX, WS_HY, WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY = range(9)
-WALL_SUMS = 9
+WS_ZN, WS_ZL, WS_HX, WS_HY, WS_GX, WS_GY, WS_MXX, WS_MXY, WS_MYY, WS_ZV, WS_SX, WS_SY = range(12)
+WALL_SUMS = 12
+# WS_ZV, WS_SX/SY: no-slip terms with the virtual velocity extrapolated linearly to zero
+# on the wall, u_w = -u_i (depth of w behind the wall + ... ) / r_iw, i.e. u_w - u_i = u_i (r_ij.n)/r_iw:
+# Laplacian sum_w (u_w - u_i) w = -u_i H(r_iw)/r_iw, gradient sum_w (u_w - u_i) r w/r^2 = u_i (M_nn/r_iw) n.
+# Both are exact for a linear shear profile that vanishes on the wall.
 
 
 @njit(parallel=True, cache=False)
 def wall_sums(count, dist, nx, ny, table, inv_dx, l0, re_n, re_g, re_lap, out):
     """Per particle: sum w_n, sum w_lap, sum w_lap r_ij, sum w_g r_ij/r^2, sum w_g r_ij r_ij/r^2
-    over the virtual wall particles of all its contacts.
+    over the virtual wall particles of all its contacts, and the no-slip sums (WS_ZV, WS_SX, WS_SY;
+    their corner overlap is not removed).
 
     One contact is read from the tables; where a particle has several contacts
     (an inside corner), the virtual particles of a later contact that lie behind
@@ -169,6 +174,10 @@ def wall_sums(count, dist, nx, ny, table, inv_dx, l0, re_n, re_g, re_lap, out):
             out[i, 6] += mnn * ax * ax + mtt * tx * tx
             out[i, 7] += mnn * ax * ay + mtt * tx * ty
             out[i, 8] += mnn * ay * ay + mtt * ty * ty
+            dq = max(q, 0.25)
+            out[i, 9] += table_value(table, 2, q, inv_dx) / dq
+            out[i, 10] += mnn / (dq * l0) * ax
+            out[i, 11] += mnn / (dq * l0) * ay
             if c == 0:
                 continue
             d = max(dist[i, c], 0.0)

@@ -1,0 +1,281 @@
+"""One reservoir case: build the section from a validated ``reservoir`` block, run the
+MPS solver, record the probes and return a CF-style dataset (see docs/reservoir.md)."""
+
+from __future__ import annotations
+
+import logging
+import time as _time
+from dataclasses import dataclass
+
+import numpy as np
+import xarray as xr
+
+from dfpipe.errors import InputError
+from dfpipe.reservoir import geometry as geo
+from dfpipe.reservoir.inflow import Hydrograph
+from dfpipe.reservoir.material import DEBRIS, MAX_CONCENTRATION, WATER, concentration_of, mixture_density
+from dfpipe.reservoir.solver import MPS, Materials, Settings
+
+log = logging.getLogger("dfpipe.reservoir")
+
+
+@dataclass
+class Design:
+    """The four design factors of a case (override the block's own values)."""
+
+    tau_b: float
+    eta_b: float
+    slope_deg: float
+    water_level: float
+
+
+def design_of(block: dict, tau_b=None, eta_b=None, slope_deg=None, water_level=None) -> Design:
+    d = block["debris"]
+    return Design(float(d["tau_B"] if tau_b is None else tau_b), float(d["eta_B"] if eta_b is None else eta_b),
+                  float(block["slope_deg"] if slope_deg is None else slope_deg),
+                  float(block["water_level"] if water_level is None else water_level))
+
+
+def debris_density(block: dict, tau_b: float, file: str | None) -> tuple[float, float]:
+    """(density kg/m3, C_v) from the block: ``density``, or ``C_v``, or the concentration law of tau_B."""
+    d = block["debris"]
+    rho_w = block["water"]["density"]
+    gs = d["G_s"]
+    if "density" in d:
+        rho = float(d["density"])
+        cv = concentration_of(rho, gs, rho_w)
+    elif "concentration_law" in d:
+        law = d["concentration_law"]
+        cv = float(np.log(tau_b / law["alpha"]) / law["beta"])
+        rho = mixture_density(cv, gs, rho_w)
+    else:
+        cv = float(d["C_v"])
+        rho = mixture_density(cv, gs, rho_w)
+    rho_max = mixture_density(MAX_CONCENTRATION, gs, rho_w)
+    if not (rho_w <= rho <= rho_max) or not np.isfinite(rho):
+        raise InputError(f"debris density {rho:.1f} kg/m3 (C_v = {cv:.3f}) outside [{rho_w:g}, {rho_max:.1f}] "
+                         f"(water to C_v = {MAX_CONCENTRATION} with G_s = {gs:g})", file=file, key="reservoir.debris")
+    return rho, cv
+
+
+def check_design(block: dict, design: Design, file: str | None) -> None:
+    g = block["geometry"]
+    if design.water_level < 0 or design.water_level > g["crest_height"]:
+        raise InputError(f"water level {design.water_level:g} m outside [0, crest height {g['crest_height']:g} m]",
+                         file=file, key="reservoir.water_level")
+    if not 0 <= design.slope_deg < 60:
+        raise InputError(f"slope {design.slope_deg:g} deg outside [0, 60)", file=file, key="reservoir.slope_deg")
+    if design.tau_b < 0 or design.eta_b <= 0:
+        raise InputError("tau_B must be >= 0 and eta_B > 0", file=file, key="reservoir.debris")
+    l0 = block["numerics"]["l0"]
+    if g["crest_width"] < 2 * l0:
+        raise InputError(f"crest width must be at least 2 l0 = {2 * l0:g} m", file=file, key="reservoir.geometry.crest_width")
+
+
+def settings_of(block: dict) -> Settings:
+    n = block["numerics"]
+    return Settings(
+        l0=n["l0"], dt_max=n["dt"], courant=n["courant"], collision_coefficient=n["collision_coefficient"],
+        collision_distance=n["collision_distance"], regularisation=n["regularisation"],
+        pressure_rtol=n["pressure_rtol"], viscosity_rtol=n["viscosity_rtol"], max_iterations=n["max_iterations"],
+        density_relaxation=n["density_relaxation"], compressibility=n["compressibility"],
+        surface_beta=n["surface_beta"], max_speed=n["max_speed"],
+    )
+
+
+class Probes:
+    """Interval-averaged loads and discharges, crossing counters, snapshots."""
+
+    def __init__(self, sec: geo.Section, l0: float, interval: float, snap_interval: float):
+        self.sec, self.l0, self.interval, self.snap_interval = sec, l0, interval, snap_interval
+        self.rows: list[dict] = []
+        self.snaps: list[tuple] = []
+        self.over = {WATER: 0, DEBRIS: 0}
+        self.injected = 0
+        self._acc = np.zeros(2)
+        self._acc_t = 0.0
+        self._last = {"over_w": 0, "over_d": 0, "inj": 0}
+        self._next_out = interval
+        self._next_snap = 0.0
+
+    def record_step(self, m: MPS, dt: float) -> None:
+        self._acc += m.load.sum(axis=0) * dt
+        self._acc_t += dt
+
+    def crossed(self, m: MPS, crossed: np.ndarray) -> None:
+        for ph in (WATER, DEBRIS):
+            self.over[ph] += int(np.count_nonzero(crossed & (m.phase == ph)))
+
+    def maybe_output(self, m: MPS, force: bool = False) -> None:
+        if m.time + 1e-12 >= self._next_snap:
+            self.snaps.append((m.time, m.pos.copy(), m.vel.copy(), m.p.copy(), m.phase.copy()))
+            self._next_snap += self.snap_interval
+        if (not force and m.time + 1e-12 < self._next_out) or (force and self._acc_t == 0.0 and self.rows):
+            return
+        span = max(self._acc_t, 1e-12)
+        f = self._acc / span
+        a = self.l0**2
+        dw = (self.over[WATER] - self._last["over_w"]) * a
+        dd = (self.over[DEBRIS] - self._last["over_d"]) * a
+        di = (self.injected - self._last["inj"]) * a
+        held = np.count_nonzero((m.phase == DEBRIS) & (m.pos[:, 0] > self.sec.slope_toe_x)
+                                & (m.pos[:, 0] < self.sec.crest_downstream_x)) * a
+        front = float(m.pos[m.phase == DEBRIS, 0].max()) if np.any(m.phase == DEBRIS) else np.nan
+        self.rows.append(dict(time=m.time, horizontal_load=f[0], vertical_load=-f[1],
+                              overflow_discharge_water=dw / span, overflow_discharge_debris=dd / span,
+                              inflow_discharge=di / span, debris_in_basin=held, debris_front_x=front,
+                              particles=m.pos.shape[0]))
+        self._last = {"over_w": self.over[WATER], "over_d": self.over[DEBRIS], "inj": self.injected}
+        self._acc[:] = 0.0
+        self._acc_t = 0.0
+        self._next_out += self.interval
+
+
+def initial_particles(block: dict, sec: geo.Section, design: Design, l0: float):
+    src = block["source"]
+    debris = np.zeros((0, 2))
+    if src["type"] == "block":
+        thick = src["block_thickness"]
+        length = src["block_area"] / thick
+        if length > 0.9 * block["geometry"]["slope_length"]:
+            raise InputError(f"debris block {length:.2f} m long does not fit on the slope", key="reservoir.source")
+        debris = geo.block_particles(sec, 0.5 * l0, length, thick, l0)
+    su = block["geometry"]["upstream_face_slope"]
+    water = geo.remove_overlaps(geo.water_particles(sec, design.water_level, su, l0), debris, l0)
+    pos = np.concatenate([water, debris])
+    phase = np.r_[np.full(len(water), WATER), np.full(len(debris), DEBRIS)].astype(np.int64)
+    return pos, phase
+
+
+def run_case(block: dict, design: Design, hydrograph: Hydrograph | None = None, file: str | None = None,
+             progress_every: float = 10.0) -> xr.Dataset:
+    """Run one case; ``block`` is the validated scene block (defaults filled)."""
+    check_design(block, design, file)
+    rho_d, cv = debris_density(block, design.tau_b, file)
+    n = block["numerics"]
+    l0 = n["l0"]
+    sec = geo.build_section(block["geometry"], design.slope_deg)
+    pos, phase = initial_particles(block, sec, design, l0)
+    inflow = block["source"]["type"] == "inflow"
+    if inflow and hydrograph is None:
+        raise InputError("source type 'inflow' needs the runout hydrograph (--inflow RUNOUT.nc)",
+                         file=file, key="reservoir.source")
+    w = block["water"]
+    mats = Materials(np.array([w["density"], rho_d]), np.array([w["viscosity"], design.eta_b]),
+                     np.array([0.0, design.tau_b]))
+    m = MPS(settings_of(block), mats, sec.walls, pos, np.zeros_like(pos), phase, load_group=geo.UPSTREAM_FACE)
+    initial_debris = int(np.count_nonzero(phase == DEBRIS))
+    probes = Probes(sec, l0, n["output_interval"], n["snapshot_interval"])
+    probes.maybe_output(m)
+    t_end = n["end_time"]
+    wall0 = _time.perf_counter()
+    last_log = wall0
+    advected = 0.0
+    log.info("reservoir case tau_B=%g Pa eta_B=%g Pa s slope=%g deg h=%g m: %d particles, l0=%g m, to t=%g s",
+             design.tau_b, design.eta_b, design.slope_deg, design.water_level, len(pos), l0, t_end)
+    while m.time < t_end - 1e-12:
+        info = m.step()
+        probes.record_step(m, info.dt)
+        # crest crossings are counted once, then the particle is gone from the reservoir's books
+        beyond = m.pos[:, 0] > sec.crest_downstream_x
+        if np.any(beyond):
+            probes.crossed(m, beyond)
+            m.keep(~beyond)
+        if inflow:
+            q, h, u = hydrograph.at(m.time)
+            if q > 0 and u > 0:
+                advected += u * info.dt
+                if advected >= l0:
+                    advected -= l0
+                    layers = max(1, int(round(h / l0)))
+                    col = geo.inlet_column(sec, layers, l0)
+                    m.add(col, np.tile(u * sec.slope_dir, (layers, 1)), np.full(layers, DEBRIS, np.int64))
+                    probes.injected += layers
+        probes.maybe_output(m)
+        now = _time.perf_counter()
+        if now - last_log > progress_every:
+            last_log = now
+            log.info("t=%.3f s step %d: %d particles, dt=%.2e s, CG %d/%d it", m.time, m.counters.steps,
+                     m.pos.shape[0], info.dt, info.pressure_iterations, info.viscosity_iterations)
+    probes.maybe_output(m, force=True)
+    wall = _time.perf_counter() - wall0
+    log.info("done: %d steps in %.1f s (%.3g particle-steps/s)", m.counters.steps, wall,
+             m.counters.particle_steps / max(wall, 1e-9))
+    return _dataset(block, design, sec, m, probes, initial_debris, len(pos), rho_d, cv, wall)
+
+
+def _dataset(block, design, sec, m, probes, initial_debris, initial_total, rho_d, cv, wall) -> xr.Dataset:
+    l0 = block["numerics"]["l0"]
+    a = l0 * l0
+    rows = probes.rows
+    t = np.array([r["time"] for r in rows])
+    series = {k: np.array([r[k] for r in rows], float) for k in rows[0] if k != "time"}
+    v_in = (initial_debris + probes.injected) * a
+    v_w = probes.over[WATER] * a
+    v_d = probes.over[DEBRIS] * a
+    cap = 1.0 - (v_w + v_d) / v_in if v_in > 0 else np.nan
+    cap_d = 1.0 - v_d / v_in if v_in > 0 else np.nan
+    units = dict(horizontal_load="N m-1", vertical_load="N m-1", overflow_discharge_water="m2 s-1",
+                 overflow_discharge_debris="m2 s-1", inflow_discharge="m2 s-1", debris_in_basin="m2",
+                 debris_front_x="m", particles="1")
+    names = dict(horizontal_load="horizontal load on the embankment's upstream face per unit width (downstream +)",
+                 vertical_load="vertical load on the upstream face per unit width (downward +)",
+                 overflow_discharge_water="water overflow discharge over the crest per unit width",
+                 overflow_discharge_debris="debris overflow discharge over the crest per unit width",
+                 inflow_discharge="debris inflow discharge per unit width (inflow source)",
+                 debris_in_basin="debris area between the slope toe and the crest",
+                 debris_front_x="x of the furthest debris particle", particles="particles in the section")
+    ds = xr.Dataset(coords={"time": ("time", t)})
+    for k, v in series.items():
+        ds[k] = ("time", v, {"units": units[k], "long_name": names[k]})
+    scalars = dict(
+        inflow_volume=(v_in, "m2", "debris inflow volume per unit width"),
+        overflow_volume=(v_w + v_d, "m2", "overflow volume per unit width, water and debris"),
+        overflow_volume_debris=(v_d, "m2", "debris overflow volume per unit width"),
+        overflow_volume_water=(v_w, "m2", "water overflow volume per unit width"),
+        capture_rate=(cap, "1", "C_cap = 1 - V_ov/V_in (all material)"),
+        capture_rate_debris=(cap_d, "1", "C_cap^df = 1 - V_ov^df/V_in"),
+        peak_horizontal_load=(float(np.nanmax(series["horizontal_load"])), "N m-1", "peak of the interval-averaged horizontal load"),
+        peak_vertical_load=(float(np.nanmax(series["vertical_load"])), "N m-1", "peak of the interval-averaged vertical load"),
+        debris_held_volume=(float(np.count_nonzero((m.phase == DEBRIS) & (m.pos[:, 0] < sec.crest_downstream_x)) * a),
+                            "m2", "debris upstream of the crest at the end"),
+        debris_density=(rho_d, "kg m-3", "debris density"),
+        solid_concentration=(cv, "1", "debris solid volume concentration C_v"),
+    )
+    for k, (v, u, ln) in scalars.items():
+        ds[k] = ((), float(v), {"units": u, "long_name": ln})
+    _snapshots(ds, probes.snaps)
+    c = m.counters
+    ds.attrs.update(
+        tau_B=design.tau_b, eta_B=design.eta_b, slope_deg=design.slope_deg, water_level=design.water_level,
+        l0=l0, dt=block["numerics"]["dt"], particles=int(initial_total + probes.injected),
+        steps=c.steps, wall_time=wall, particle_steps_per_second=c.particle_steps / max(wall, 1e-9),
+        mean_pressure_iterations=c.pressure_iterations / max(c.steps, 1),
+        implicit_viscosity_steps=c.implicit_steps, crest_height=sec.crest_height,
+        crest_x=sec.crest_downstream_x, source=block["source"]["type"],
+        regularisation=f"Papanastasiou m = {block['numerics']['regularisation']} s; gammadot = sqrt(2 D:D)",
+        title="dfpipe reservoir case (2-D MPS, per unit width)", Conventions="CF-1.8",
+    )
+    return ds
+
+
+def _snapshots(ds: xr.Dataset, snaps: list) -> None:
+    if not snaps:
+        return
+    nmax = max(s[1].shape[0] for s in snaps)
+    ns = len(snaps)
+    arr = {k: np.full((ns, nmax), np.nan, np.float32) for k in ("x", "y", "u", "v", "p")}
+    ph = np.full((ns, nmax), -1, np.int8)
+    for k, (t, pos, vel, p, phase) in enumerate(snaps):
+        n = pos.shape[0]
+        arr["x"][k, :n], arr["y"][k, :n] = pos[:, 0], pos[:, 1]
+        arr["u"][k, :n], arr["v"][k, :n] = vel[:, 0], vel[:, 1]
+        arr["p"][k, :n] = p
+        ph[k, :n] = phase
+    ds.coords["snapshot_time"] = ("snapshot", np.array([s[0] for s in snaps]), {"units": "s", "long_name": "snapshot time"})
+    meta = dict(x=("m", "particle x"), y=("m", "particle y"), u=("m s-1", "particle velocity x"),
+                v=("m s-1", "particle velocity y"), p=("Pa", "particle pressure"))
+    for k, (u, ln) in meta.items():
+        ds[f"snapshot_{k}"] = (("snapshot", "particle"), arr[k], {"units": u, "long_name": ln})
+    ds["snapshot_phase"] = (("snapshot", "particle"), ph,
+                            {"units": "1", "long_name": "particle phase (0 water, 1 debris, -1 none)"})

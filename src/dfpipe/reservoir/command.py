@@ -1,0 +1,58 @@
+"""``dfpipe reservoir``: one MPS case of a debris flow entering a reservoir."""
+
+from __future__ import annotations
+
+import argparse
+
+
+def add_parser(subparsers) -> None:
+    from dfpipe.cli import add_common
+
+    p = subparsers.add_parser(
+        "reservoir",
+        help="MPS case: debris flow into a reservoir (load on the embankment, overflow, capture rate)",
+        description="Run one 2-D MPS case of the scene's reservoir block. The design point "
+        "(--tau-B, --eta-B, --slope-deg, --water-level) overrides the block's own values.",
+    )
+    p.add_argument("scene", help="scene YAML with a reservoir block")
+    p.add_argument("--tau-B", dest="tau_b", type=float, default=None, help="Bingham yield stress (Pa)")
+    p.add_argument("--eta-B", dest="eta_b", type=float, default=None, help="plastic viscosity (Pa s)")
+    p.add_argument("--slope-deg", dest="slope_deg", type=float, default=None, help="approach slope (degrees)")
+    p.add_argument("--water-level", dest="water_level", type=float, default=None, help="water level above the basin floor (m)")
+    p.add_argument("--inflow", default=None, help="runout.nc whose inlet-gauge hydrograph feeds an inflow source")
+    p.add_argument("-o", "--output", required=True, help="case netCDF to write")
+    p.add_argument("--png", default=None, help="also write a PNG of snapshots and probes")
+    add_common(p)
+    p.set_defaults(func=run)
+
+
+def run(args: argparse.Namespace) -> int:
+    from dfpipe.errors import InputError
+    from dfpipe.io.atomic import atomic_path
+    from dfpipe.reservoir.case import design_of, run_case
+    from dfpipe.reservoir.inflow import read_runout_hydrograph
+    from dfpipe.scene import load_scene
+
+    scene = load_scene(args.scene)
+    block = scene.get("reservoir")
+    if not block:
+        raise InputError("the scene has no reservoir block", file=args.scene, key="reservoir")
+    hydro = None
+    if block["source"]["type"] == "inflow":
+        if not args.inflow:
+            raise InputError("source type 'inflow' needs --inflow RUNOUT.nc", file=args.scene, key="reservoir.source")
+        gauge = block.get("inlet_gauge")
+        if not gauge:
+            raise InputError("source type 'inflow' needs inlet_gauge", file=args.scene, key="reservoir.inlet_gauge")
+        hydro = read_runout_hydrograph(args.inflow, gauge, block["source"]["length_scale"])
+    design = design_of(block, args.tau_b, args.eta_b, args.slope_deg, args.water_level)
+    ds = run_case(block, design, hydro, file=args.scene)
+    ds.attrs["scene"] = scene["name"]
+    encoding = {k: {"zlib": True, "complevel": 4} for k, v in ds.data_vars.items() if v.ndim >= 1}
+    with atomic_path(args.output) as tmp:
+        ds.to_netcdf(tmp, engine="netcdf4", encoding=encoding)
+    if args.png:
+        from dfpipe.reservoir.plot import snapshot_png
+
+        snapshot_png(ds, args.png)
+    return 0

@@ -1,0 +1,68 @@
+"""Inflow hydrograph at the reservoir inlet, from the runout stage's gauge series.
+
+``runout.nc`` holds ``gauge_discharge (gauge, time)`` m3/s, ``gauge_thickness``
+(m), ``gauge_speed`` (m/s) and ``gauge_width (gauge)`` (m). The MPS section is a
+unit-width vertical slice, so the field discharge per unit width is
+q = Q / width. Froude similarity with the length scale lambda = field/model:
+h_m = h/lambda, U_m = U/sqrt(lambda), t_m = t/sqrt(lambda), q_m = q/lambda^1.5.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from dfpipe.errors import InputError
+
+
+@dataclass
+class Hydrograph:
+    """Model-scale series: time (s), discharge per unit width (m2/s), thickness (m), speed (m/s)."""
+
+    time: np.ndarray
+    discharge: np.ndarray
+    thickness: np.ndarray
+    speed: np.ndarray
+
+    def at(self, t: float) -> tuple[float, float, float]:
+        if t < self.time[0] or t > self.time[-1]:
+            return 0.0, 0.0, 0.0
+        return (float(np.interp(t, self.time, self.discharge)), float(np.interp(t, self.time, self.thickness)),
+                float(np.interp(t, self.time, self.speed)))
+
+    def volume(self) -> float:
+        return float(np.trapezoid(self.discharge, self.time))
+
+
+def froude_scaled(time, discharge_per_width, thickness, speed, length_scale: float) -> Hydrograph:
+    lam = float(length_scale)
+    q = np.maximum(np.asarray(discharge_per_width, float), 0.0) / lam**1.5
+    h = np.maximum(np.asarray(thickness, float), 0.0) / lam
+    u = np.maximum(np.asarray(speed, float), 0.0) / np.sqrt(lam)
+    # where the runout gives no speed or thickness, close q = U h with the other one
+    u = np.where((u <= 0) & (h > 0), q / np.where(h > 0, h, 1.0), u)
+    h = np.where((h <= 0) & (u > 0), q / np.where(u > 0, u, 1.0), h)
+    return Hydrograph(np.asarray(time, float) / np.sqrt(lam), q, h, u)
+
+
+def read_runout_hydrograph(path, gauge: str, length_scale: float) -> Hydrograph:
+    from dfpipe.io.grid import read_netcdf
+
+    ds = read_netcdf(path)
+    for var in ("gauge_discharge", "gauge_width"):
+        if var not in ds:
+            raise InputError(f"variable '{var}' missing (needed for the reservoir inflow)", file=str(path), key=var)
+    names = [str(n) for n in ds["gauge"].values] if "gauge" in ds.coords else []
+    if gauge not in names:
+        raise InputError(f"gauge '{gauge}' not in the file (gauges: {', '.join(names) or 'none'})",
+                         file=str(path), key="gauge")
+    g = ds.sel(gauge=gauge)
+    width = float(g["gauge_width"])
+    if not np.isfinite(width) or width <= 0:
+        raise InputError(f"gauge width must be positive, got {width}", file=str(path), key="gauge_width")
+    q = np.nan_to_num(g["gauge_discharge"].values.astype(float)) / width
+    h = np.nan_to_num(g["gauge_thickness"].values.astype(float)) if "gauge_thickness" in g else np.zeros_like(q)
+    u = np.nan_to_num(g["gauge_speed"].values.astype(float)) if "gauge_speed" in g else np.zeros_like(q)
+    t = ds["time"].values.astype(float)
+    return froude_scaled(t, q, h, u, length_scale)
