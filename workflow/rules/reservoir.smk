@@ -1,0 +1,53 @@
+# Reservoir (2-D MPS): one job per case. The case's design point is in its file name,
+# tauB{tau}_etaB{eta}_theta{theta}_h{h} (dfpipe.reservoir.naming); capture.smk fans out many.
+from dfpipe.reservoir.naming import reservoir_case_name
+
+
+wildcard_constraints:
+    tau="[0-9.eE+-]+",
+    eta="[0-9.eE+-]+",
+    theta="[0-9.eE+-]+",
+    h="[0-9.eE+-]+",
+
+
+def reservoir_case_inputs(wildcards):
+    """The scene, plus the runout hydrograph when the reservoir is fed by an inflow source."""
+    block = SCENES[wildcards.scene].get("reservoir") or {}
+    inputs = {"scene": SCENE_FILES[wildcards.scene]}
+    if block.get("source", {}).get("type") == "inflow":
+        inputs["inflow"] = f"results/{wildcards.scene}/runout.nc"
+    return inputs
+
+
+def reservoir_inflow_arg(wildcards, input):
+    return f"--inflow {input.inflow}" if "inflow" in input.keys() else ""
+
+
+rule reservoir_case:
+    input:
+        unpack(reservoir_case_inputs),
+    output:
+        nc="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.nc",
+        png="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.png",
+    log:
+        "logs/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.log",
+    benchmark:
+        "results/{scene}/benchmarks/reservoir_tauB{tau}_etaB{eta}_theta{theta}_h{h}.tsv"
+    threads: 1
+    params:
+        py=PY,
+        inflow=reservoir_inflow_arg,
+    shell:
+        "{params.py} -m dfpipe reservoir {input.scene} --tau-B {wildcards.tau} --eta-B {wildcards.eta}"
+        " --slope-deg {wildcards.theta} --water-level {wildcards.h} {params.inflow}"
+        " -o {output.nc} --png {output.png} --threads {threads} > {log} 2>&1"
+
+
+def reservoir_targets():
+    """The single case at each reservoir block's own values."""
+    targets = []
+    for name in scenes_with("reservoir"):
+        b = SCENES[name]["reservoir"]
+        case = reservoir_case_name(b["debris"]["tau_B"], b["debris"]["eta_B"], b["slope_deg"], b["water_level"])
+        targets += [f"results/{name}/reservoir/{case}.nc", f"results/{name}/reservoir/{case}.png"]
+    return targets
