@@ -98,23 +98,30 @@ def write_runout(path: Path):
 
 
 def write_case(path: Path, tau, eta, level):
-    t = np.linspace(0, 2, 41)
+    """A reservoir case in the layout of dfpipe.reservoir.case (snapshots padded with phase -1)."""
+    t = np.linspace(0.05, 2, 40)
     n = 300
     rng = np.random.default_rng(0)
-    ds = xr.Dataset(coords={"time": t, "snapshot": [0.0, 1.0, 2.0]})
-    ds["snapshot_x"] = (("snapshot", "particle"), rng.uniform(0, 2, (3, n)), {"units": "m", "long_name": "x"})
-    ds["snapshot_z"] = (("snapshot", "particle"), rng.uniform(0, 0.5, (3, n)), {"units": "m", "long_name": "z"})
-    ds["snapshot_kind"] = (("snapshot", "particle"), rng.integers(0, 3, (3, n)), {"units": "1", "long_name": "kind"})
+    phase = rng.integers(0, 2, (3, n)).astype(np.int8)
+    phase[:, -20:] = -1
+    x = rng.uniform(0, 2, (3, n)).astype(np.float32)
+    x[phase < 0] = np.nan
+    ds = xr.Dataset(coords={"time": t, "snapshot_time": ("snapshot", [0.0, 1.0, 2.0])})
+    ds["snapshot_x"] = (("snapshot", "particle"), x, {"units": "m", "long_name": "particle x"})
+    ds["snapshot_y"] = (("snapshot", "particle"), rng.uniform(0, 0.5, (3, n)), {"units": "m", "long_name": "y"})
+    ds["snapshot_phase"] = (("snapshot", "particle"), phase, {"units": "1", "long_name": "phase"})
     ds["horizontal_load"] = ("time", 100 * t, {"units": "N m-1", "long_name": "horizontal load on the dam"})
     ds["vertical_load"] = ("time", 50 * t, {"units": "N m-1", "long_name": "vertical load on the dam"})
-    ds["overflow_discharge"] = ("time", 0.01 * t, {"units": "m2 s-1", "long_name": "overflow discharge"})
+    ds["overflow_discharge_water"] = ("time", 0.01 * t, {"units": "m2 s-1", "long_name": "water overflow"})
+    ds["overflow_discharge_debris"] = ("time", 0.02 * t, {"units": "m2 s-1", "long_name": "debris overflow"})
+    ds["debris_in_basin"] = ("time", 0.1 * t, {"units": "m2", "long_name": "debris in basin"})
     inflow, over = 0.5, 0.1 + level
     for name, v in (("inflow_volume", inflow), ("overflow_volume", over), ("overflow_volume_debris", over / 2),
                     ("overflow_volume_water", over / 2), ("capture_rate", 1 - over / inflow),
                     ("capture_rate_debris", 1 - over / 2 / inflow), ("peak_horizontal_load", 200.0),
                     ("peak_vertical_load", 100.0)):
         ds[name] = ((), v, {"units": "1", "long_name": name})
-    ds.attrs.update(tau_B=tau, eta_B=eta, slope_deg=10.0, water_level=level)
+    ds.attrs.update(tau_B=tau, eta_B=eta, slope_deg=10.0, water_level=level, crest_x=1.8, wall_time=3.5)
     write_netcdf(ds, path, None)
 
 

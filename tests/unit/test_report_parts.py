@@ -84,3 +84,18 @@ def test_case_parameters_found_without_case_column():
     assert (errors, time_col, case) == (["L1_h_rel"], "wall_s", None)
     groups, per = line_groups(df, errors, time_col, case)
     assert per == "delta_deg and time_s" and len(groups) == 4 and all(len(g) == 3 for _, g in groups)
+
+
+def test_reservoir_snapshots_skip_padding_and_use_snapshot_time():
+    import xarray as xr
+
+    from dfpipe.report.sections.reservoir import snapshots
+
+    phase = np.array([[0, 1, -1], [1, 1, -1]], np.int8)
+    x = np.array([[0.1, 0.2, np.nan], [0.3, 0.4, np.nan]])
+    ds = xr.Dataset({"snapshot_x": (("snapshot", "particle"), x), "snapshot_y": (("snapshot", "particle"), x),
+                     "snapshot_phase": (("snapshot", "particle"), phase)},
+                    coords={"snapshot_time": ("snapshot", [0.0, 0.5])})
+    shots = snapshots("case.nc", ds)
+    assert [s[0] for s in shots] == ["t = 0 s", "t = 0.5 s"]
+    assert [list(s[3]) for s in shots] == [[0, 1], [1, 1]]

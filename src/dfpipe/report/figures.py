@@ -173,23 +173,31 @@ def panels(time: np.ndarray, panels_: list[tuple[str, list[tuple[str, np.ndarray
 
 
 def case_overview(shots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], time: np.ndarray | None,
-                  panels_: list[tuple[str, list[tuple[str, np.ndarray]]]], title: str) -> bytes:
-    """One reservoir case: a row of particle snapshots above stacked time-series panels."""
-    cols = max(1, min(len(shots), 3))
-    rows = (1 if shots else 0) + len(panels_)
-    fig = plt.figure(figsize=(10, 2.8 * (1 if shots else 0) + 1.9 * len(panels_) + 0.6))
-    gs = fig.add_gridspec(max(rows, 1), cols, height_ratios=([1.5] if shots else []) + [1.0] * len(panels_))
-    colours = np.array(["tab:blue", "saddlebrown", "0.5"])
-    for j, (label, px, pz, kind) in enumerate(shots[:cols]):
-        ax = fig.add_subplot(gs[0, j])
-        ax.scatter(px, pz, s=1.0, c=colours[np.clip(np.asarray(kind, dtype=int), 0, 2)], linewidths=0)
+                  panels_: list[tuple[str, list[tuple[str, np.ndarray]]]], title: str,
+                  crest_x: float | None = None) -> bytes:
+    """One reservoir case: particle snapshots (one full-width row each, the section is long and low)
+    above stacked time-series panels. ``kind``: 0 water, 1 debris; negative entries are padding."""
+    xs = np.concatenate([s[1] for s in shots]) if shots else np.zeros(1)
+    zs = np.concatenate([s[2] for s in shots]) if shots else np.zeros(1)
+    aspect = float(np.ptp(zs) / max(np.ptp(xs), 1e-9)) if shots else 0.0
+    shot_h = float(np.clip(9.0 * aspect, 0.9, 3.0)) + 0.4
+    heights = [shot_h] * len(shots) + [1.9] * len(panels_)
+    fig = plt.figure(figsize=(10, sum(heights) + 0.8))
+    gs = fig.add_gridspec(max(len(heights), 1), 1, height_ratios=heights or [1])
+    colours = np.array(["tab:blue", "saddlebrown"])
+    for j, (label, px, pz, kind) in enumerate(shots):
+        ax = fig.add_subplot(gs[j, 0])
+        k = np.asarray(kind, dtype=int)
+        keep = k >= 0
+        ax.scatter(px[keep], pz[keep], s=1.5, c=colours[np.clip(k[keep], 0, 1)], linewidths=0)
+        if crest_x is not None:
+            ax.axvline(crest_x, color="k", ls="--", lw=0.8)
         ax.set_title(label, fontsize=9)
         ax.set_aspect("equal")
         ax.tick_params(labelsize=7)
-    first = 1 if shots else 0
     share = None
     for i, (ylabel, series) in enumerate(panels_):
-        ax = fig.add_subplot(gs[first + i, :], sharex=share)
+        ax = fig.add_subplot(gs[len(shots) + i, 0], sharex=share)
         share = share or ax
         for label, values in series:
             ax.plot(time, values, label=label)
@@ -200,8 +208,10 @@ def case_overview(shots: list[tuple[str, np.ndarray, np.ndarray, np.ndarray]], t
             ax.set_xlabel("time t (s)")
     fig.suptitle(title)
     if shots:
-        fig.legend(handles=[Patch(color="tab:blue", label="water"), Patch(color="saddlebrown", label="debris"),
-                            Patch(color="0.5", label="wall")], loc="upper right", ncol=3, fontsize=8)
+        handles = [Patch(color="tab:blue", label="water"), Patch(color="saddlebrown", label="debris")]
+        if crest_x is not None:
+            handles.append(matplotlib.lines.Line2D([], [], color="k", ls="--", lw=0.8, label="crest (overflow counted past it)"))
+        fig.legend(handles=handles, loc="upper right", ncol=3, fontsize=8)
     fig.tight_layout()
     return png_bytes(fig)
 

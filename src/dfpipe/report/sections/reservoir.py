@@ -13,6 +13,7 @@ FACTORS = ("tau_B", "eta_B", "slope_deg", "water_level")  # global attributes of
 SCALARS = ("inflow_volume", "overflow_volume", "overflow_volume_debris", "overflow_volume_water",
            "capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load")
 SNAPSHOT_DIM = "snapshot"
+SNAPSHOTS = 3  # shown per case: first, middle, last
 
 
 def build(study: Study, scene: str) -> Section:
@@ -67,17 +68,20 @@ def case_section(study: Study, scene, path, ds) -> Section:
         series = series_vars(ds)
         loads = [n for n in series if "load" in n]
         flows = [n for n in series if n not in loads and ("overflow" in n or "discharge" in n)]
-        names = loads + flows
-        for group, what in ((loads, "load"), (flows, "overflow")):
+        basin = [n for n in series if n == "debris_in_basin"]
+        names = loads + flows + basin
+        for group, what in ((loads, "load"), (flows, "discharge"), (basin, "debris in basin")):
             if group:
                 unit = ds[group[0]].attrs.get("units", "")
                 panels.append((f"{what} ({unit})" if unit else what,
                                [(n, readers.finite_or_error(ds[n].values, path, n)) for n in group]))
         time = seconds(ds["time"].values)
     if shots or panels:
-        png = figures.case_overview(shots, time, panels, f"{scene} {path.stem}")
+        crest = ds.attrs.get("crest_x")
+        png = figures.case_overview(shots, time, panels, f"{scene} {path.stem}",
+                                    float(crest) if isinstance(crest, (int, float, np.number)) else None)
         what = (["particle snapshots (water blue, debris brown, walls grey)"] if shots else []) + (
-            [f"dam loads and overflow against time ({', '.join(names)})"] if panels else [])
+            [f"loads, discharges and basin content against time ({', '.join(names)})"] if panels else [])
         section.figures.append(Figure(f"{slug(scene)}_{slug(path.stem)}.png", png, f"{path.stem}: " + "; ".join(what) + "."))
     if not shots:
         for png_path in sorted(path.parent.glob(f"{path.stem}*.png")):
@@ -89,21 +93,30 @@ def case_section(study: Study, scene, path, ds) -> Section:
 
 
 def snapshots(path, ds) -> list:
-    """Up to three particle snapshots ``(label, x, z, kind)`` from variables on (snapshot, particle)."""
+    """Up to three particle snapshots ``(label, x, z, phase)`` from variables on (snapshot, particle).
+
+    Positions ``snapshot_x`` and ``snapshot_y`` (or ``_z``); ``snapshot_phase`` 0 water, 1 debris,
+    -1 padding; times from the ``snapshot_time`` coordinate.
+    """
     names = {n for n, v in ds.data_vars.items() if SNAPSHOT_DIM in v.dims}
     px = next((n for n in ("snapshot_x", "particle_x") if n in names), None)
-    pz = next((n for n in ("snapshot_z", "snapshot_y", "particle_z", "particle_y") if n in names), None)
+    pz = next((n for n in ("snapshot_y", "snapshot_z", "particle_y", "particle_z") if n in names), None)
     if not (px and pz):
         return []
-    kind_name = next((n for n in ("snapshot_kind", "snapshot_phase", "particle_kind", "particle_phase") if n in names), None)
-    times = seconds(ds[SNAPSHOT_DIM].values) if SNAPSHOT_DIM in ds.coords else np.arange(ds.sizes[SNAPSHOT_DIM])
+    kind_name = next((n for n in ("snapshot_phase", "snapshot_kind", "particle_phase") if n in names), None)
+    if "snapshot_time" in ds.coords:
+        times = seconds(ds["snapshot_time"].values)
+    elif SNAPSHOT_DIM in ds.coords:
+        times = seconds(ds[SNAPSHOT_DIM].values)
+    else:
+        times = np.arange(ds.sizes[SNAPSHOT_DIM], dtype=float)
     x, z = ds[px].values, ds[pz].values
     kind = ds[kind_name].values if kind_name else np.ones_like(x)
     if kind.ndim == 1:
         kind = np.broadcast_to(kind, x.shape)
-    picks = np.unique(np.linspace(0, len(times) - 1, min(len(times), 3)).round().astype(int))
+    picks = np.unique(np.linspace(0, len(times) - 1, min(len(times), SNAPSHOTS)).round().astype(int))
     shots = []
     for i in picks:
-        ok = np.isfinite(x[i]) & np.isfinite(z[i])
+        ok = np.isfinite(x[i]) & np.isfinite(z[i]) & (kind[i] >= 0)
         shots.append((f"t = {times[i]:.3g} s", x[i][ok], z[i][ok], kind[i][ok]))
     return shots
