@@ -1,0 +1,92 @@
+"""Error against wall time at three resolutions: Martin & Moyce dam break and plane
+Poiseuille (Newtonian and Bingham) - the MPS solver of the reservoir stage.
+
+Dam break: column a = 0.1 m x 2a in a 0.6 m tank, l0 = a/10, a/20, a/40, to T = 3.33;
+error = mean and max |Z/Z_MM - 1| over the Martin & Moyce points T >= 0.84.
+Poiseuille: channel 2h = 0.1 m, periodic length 10 l0, body force 10 m/s2, eta = 10 Pa s
+(Bingham: tau_B = 150 Pa, plug half-width 0.3 h), l0 = 2h/10, 2h/20, 2h/40; error = max
+|u - u_exact| / u_max and the flux error.
+
+Run: PYTHONPATH=src python benchmarks/reservoir_accuracy.py
+Writes benchmarks/results/reservoir_accuracy.{csv,md}. One thread; wall times on the shared
+2-core machine are noisy (+-20 %).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import pandas as pd
+
+from dfpipe.analytic.dam_break_data import MARTIN_MOYCE_T, martin_moyce_front
+from dfpipe.analytic.poiseuille import bingham_flux, bingham_velocity, newtonian_flux, newtonian_velocity
+from dfpipe.reservoir.solver import MPS, Materials, Settings
+from dfpipe.reservoir.walls import Walls
+
+OUT = Path(__file__).parent / "results"
+
+
+def column(nx, ny, l0):
+    x, y = np.meshgrid((np.arange(nx) + 0.5) * l0, (np.arange(ny) + 0.5) * l0)
+    return np.c_[x.ravel(), y.ravel()]
+
+
+def dam_break(l0, a=0.1):
+    n = int(round(a / l0))
+    pos = column(n, 2 * n, l0)
+    walls = Walls.from_polylines([([(0, 0.6), (0, 0), (0.6, 0), (0.6, 0.6)], 0)])
+    mat = Materials(np.array([1000.0, 1000.0]), np.array([1e-3, 1e-3]), np.zeros(2))
+    m = MPS(Settings(l0=l0, dt_max=1e-3, courant=0.2), mat, walls, pos, np.zeros_like(pos), np.zeros(len(pos), int))
+    t0 = time.perf_counter()
+    err = []
+    for T in MARTIN_MOYCE_T[MARTIN_MOYCE_T > 0.8]:
+        m.run_until(T / np.sqrt(2 * 9.81 / a))
+        err.append(m.pos[:, 0].max() / a / martin_moyce_front(T) - 1)
+    wall = time.perf_counter() - t0
+    err = np.abs(err)
+    return dict(case="dam break vs Martin & Moyce", l0=l0, particles=len(pos), steps=m.counters.steps,
+                wall_time_s=wall, error_mean=err.mean(), error_max=err.max(), flux_error=np.nan,
+                particle_steps_per_s=m.counters.particle_steps / wall)
+
+
+def poiseuille(l0, tau, h=0.05, eta=10.0, acc=10.0, t_end=1.0):
+    lx = 10 * l0
+    pos = column(10, int(round(2 * h / l0)), l0)
+    walls = Walls.from_polylines([([(-1, 0), (lx + 1, 0)], 0), ([(lx + 1, 2 * h), (-1, 2 * h)], 0)])
+    mat = Materials(np.array([1000.0, 1000.0]), np.array([1e-3, eta]), np.array([0.0, tau]))
+    m = MPS(Settings(l0=l0, dt_max=1e-3, gravity=(acc, 0.0), period=lx), mat, walls, pos, np.zeros_like(pos),
+            np.ones(len(pos), int))
+    t0 = time.perf_counter()
+    m.run_until(t_end)
+    wall = time.perf_counter() - t0
+    y, u = m.pos[:, 1], m.vel[:, 0]
+    if tau > 0:
+        ue, q = bingham_velocity(y, h, 1000.0, acc, tau, eta), bingham_flux(h, 1000.0, acc, tau, eta)
+    else:
+        ue, q = newtonian_velocity(y, h, acc, eta / 1000.0), newtonian_flux(h, acc, eta / 1000.0)
+    e = np.abs(u - ue)
+    return dict(case=f"{'Bingham' if tau else 'Newtonian'} Poiseuille", l0=l0, particles=len(pos),
+                steps=m.counters.steps, wall_time_s=wall, error_mean=e.mean() / ue.max(), error_max=e.max() / ue.max(),
+                flux_error=u.sum() * l0 * l0 / lx / q - 1, particle_steps_per_s=m.counters.particle_steps / wall)
+
+
+def main():
+    numba.set_num_threads(1)
+    dam_break(0.02)  # compile
+    rows = [dam_break(l0) for l0 in (0.01, 0.005, 0.0025)]
+    rows += [poiseuille(l0, 0.0) for l0 in (0.01, 0.005, 0.0025)]
+    rows += [poiseuille(l0, 150.0, t_end=0.8) for l0 in (0.01, 0.005, 0.0025)]
+    df = pd.DataFrame(rows)
+    OUT.mkdir(exist_ok=True)
+    df.to_csv(OUT / "reservoir_accuracy.csv", index=False)
+    (OUT / "reservoir_accuracy.md").write_text(
+        "# Reservoir MPS: error against wall time (1 thread, shared 2-core machine)\n\n"
+        + df.to_markdown(index=False, floatfmt=".4g") + "\n")
+    print(df.to_string())
+
+
+if __name__ == "__main__":
+    main()
