@@ -72,8 +72,8 @@ def format_value(value) -> str:
         if v == 0.0 or 1e-3 <= abs(v) < 1e5:
             return f"{v:.4g}"
         return f"{v:.3e}"
-    if value is None:
-        return ""
+    if value is None:  # e.g. R² or Q² undefined for a constant response
+        return "n/a"
     return str(value)
 
 
