@@ -1,0 +1,109 @@
+"""Speed of the reservoir MPS solver.
+
+1. PySPH's 2-D dam break (1 m x 2 m water column in a 4 m x 4 m tank, dx = 0.03 m;
+   docs: peer-throughput.md, PySPH 7.5 s to t = 0.8 s on 2 threads): wall time to t = 0.8 s
+   and on to t = 2.5 s (stability), front against Martin & Moyce (a = 1 m) at T <= 3.33,
+   on 1 and 2 threads.
+2. Particle-steps per second with the pressure solve at 20,000 particles (1 m x 2 m column,
+   l0 = 0.01 m, 40 steps after warm-up), 1 and 2 threads.
+3. Stiff (tau_B = 60 Pa, eta_B = 10 Pa s) against Newtonian debris (tau_B = 0, eta_B = 0.01)
+   in the default reservoir section, l0 = 0.04 m, dt = 2.5e-4 s, 2 s: wall-time ratio.
+
+Run: PYTHONPATH=src python benchmarks/reservoir_throughput.py
+Writes benchmarks/results/reservoir_throughput.{csv,md}. The machine has 2 cores shared with
+other work: wall times are noisy (+-20 % or worse under load).
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import numba
+import numpy as np
+import pandas as pd
+
+from dfpipe.analytic.dam_break_data import MARTIN_MOYCE_T, martin_moyce_front
+from dfpipe.reservoir.case import design_of, run_case
+from dfpipe.reservoir.solver import MPS, Materials, Settings
+from dfpipe.reservoir.walls import Walls
+from dfpipe.scene import validate
+
+OUT = Path(__file__).parent / "results"
+
+
+def column_model(dx, width=1.0, height=2.0, tank=4.0):
+    nx, ny = int(round(width / dx)), int(round(height / dx))
+    x, y = np.meshgrid((np.arange(nx) + 0.5) * dx, (np.arange(ny) + 0.5) * dx)
+    pos = np.c_[x.ravel(), y.ravel()]
+    walls = Walls.from_polylines([([(0, tank), (0, 0), (tank, 0), (tank, tank)], 0)])
+    mat = Materials(np.array([1000.0, 1000.0]), np.array([1e-3, 1e-3]), np.zeros(2))
+    return MPS(Settings(l0=dx, dt_max=2e-3, courant=0.2), mat, walls, pos, np.zeros_like(pos), np.zeros(len(pos), int))
+
+
+def pysph_dam_break(threads):
+    numba.set_num_threads(threads)
+    m = column_model(0.03)
+    t0 = time.perf_counter()
+    err = []
+    for T in MARTIN_MOYCE_T[MARTIN_MOYCE_T > 0.8]:
+        m.run_until(T / np.sqrt(2 * 9.81 / 1.0))
+        err.append(abs(m.pos[:, 0].max() / martin_moyce_front(T) - 1))
+    m.run_until(0.8)
+    t08 = time.perf_counter() - t0
+    steps08 = m.counters.steps
+    stable = True
+    try:
+        m.run_until(2.5)
+    except Exception:  # a blow-up is a result here, not a crash of the benchmark
+        stable = False
+    return dict(case=f"PySPH dam break dx=0.03, {threads} thread(s)", particles=m.pos.shape[0], steps=steps08,
+                wall_time_s=t08, mps_per_s=m.counters.particle_steps / m.counters.loop_seconds,
+                front_error_mean=float(np.mean(err)), front_error_max=float(np.max(err)),
+                reached_2_5s=stable and m.time >= 2.5 - 1e-9, wall_time_to_2_5s=time.perf_counter() - t0)
+
+
+def big(threads, steps=40):
+    numba.set_num_threads(threads)
+    m = column_model(0.01)
+    for _ in range(3):
+        m.step()
+    k0 = m.counters.particle_steps
+    t0 = time.perf_counter()
+    for _ in range(steps):
+        m.step()
+    wall = time.perf_counter() - t0
+    return dict(case=f"20,000 particles, {threads} thread(s)", particles=m.pos.shape[0], steps=steps,
+                wall_time_s=wall, mps_per_s=(m.counters.particle_steps - k0) / wall)
+
+
+def stiff_ratio():
+    numba.set_num_threads(1)
+    b = validate({"numerics": {"end_time": 2.0}}, "reservoir.schema.yaml", "benchmark")
+    rows = []
+    for tau, eta, label in ((0.0, 0.01, "Newtonian debris"), (60.0, 10.0, "stiff Bingham tau 60 eta 10")):
+        t0 = time.perf_counter()
+        ds = run_case(b, design_of(b, tau_b=tau, eta_b=eta))
+        rows.append(dict(case=f"reservoir {label}, 1 thread", particles=int(ds.attrs["particles"]),
+                         steps=int(ds.attrs["steps"]), wall_time_s=time.perf_counter() - t0,
+                         mps_per_s=float(ds.attrs["particle_steps_per_second"]),
+                         implicit_steps=int(ds.attrs["implicit_viscosity_steps"])))
+    rows[1]["ratio_to_newtonian"] = rows[1]["wall_time_s"] / rows[0]["wall_time_s"]
+    return rows
+
+
+def main():
+    column_model(0.1).run_until(0.01)  # compile
+    rows = [pysph_dam_break(1), pysph_dam_break(2), big(1), big(2)] + stiff_ratio()
+    df = pd.DataFrame(rows)
+    OUT.mkdir(exist_ok=True)
+    df.to_csv(OUT / "reservoir_throughput.csv", index=False)
+    (OUT / "reservoir_throughput.md").write_text(
+        "# Reservoir MPS: speed (shared 2-core machine, noisy)\n\nPySPH reference: 7.5 s to t = 0.8 s on 2 threads "
+        "(12.2 s on 1), blows up at 0.93 s; target >= 5e5 particle-steps/s at 20,000 particles on 2 threads.\n\n"
+        + df.to_markdown(index=False, floatfmt=".4g") + "\n")
+    print(df.to_string())
+
+
+if __name__ == "__main__":
+    main()
