@@ -12,7 +12,7 @@ pytestmark = pytest.mark.workflow
 SCENE = {
     "terrain": {"source": "inclined_plane", "slope_deg": 10.0, "cell_size": 2.0, "length": 40.0, "width": 16.0},
     "release": [{"box": [4, 4, 12, 12], "thickness": 1.0}],
-    "reservoir": {"stand_in": True},
+    "reservoir": {"slope_deg": 10.0},  # a valid block; its solver is replaced by the stand-in rule
 }
 STAND_IN = '''
 rule reservoir:
@@ -40,8 +40,6 @@ def study(levels):
 def test_design_fans_out_and_an_added_point_runs_alone(tmp_path):
     wd = copy_workflow(tmp_path, {"lab": SCENE}, study([0.11, 0.25]))
     (wd / "workflow" / "rules" / "reservoir.smk").write_text(STAND_IN)
-    (wd / "config" / "schema" / "reservoir.schema.yaml").write_text(yaml.safe_dump(
-        {"$schema": "https://json-schema.org/draft/2020-12/schema", "$id": "reservoir.schema.yaml", "type": "object"}))
     (wd / "stand_in_case.py").write_text(CASE_WRITER)
     target = "results/lab/capture.yaml"
     r = snakemake(wd, target)
