@@ -13,7 +13,7 @@ SCENE = {
     "release": [{"box": [2, 3, 6, 7], "thickness": 1.0}],
     "erodible_bed": {"areas": [{"box": [8, 0, 30, 10], "depth": 0.05}], "friction_angle_deg": 20.0},
     "gauges": [{"name": "mid", "line": [[20, 0], [20, 10]]}],
-    "runout": {"end_time": 4.0, "output_interval": 1.0},
+    "runout": {"time": {"end_time": 4.0, "output_interval": 1.0}, "particles": {"spacing": 0.5}},
 }
 
 
