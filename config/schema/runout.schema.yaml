@@ -108,7 +108,7 @@ properties:
       target_count:
         type: integer
         minimum: 1
-        default: 5000
+        default: 3000
         description: Particle count the default spacing aims at (ignored when spacing is given).
       smoothing_factor:
         type: number
@@ -119,7 +119,7 @@ properties:
       max_smoothing_ratio:
         type: number
         minimum: 1
-        default: 3.0
+        default: 2.0
         description: Cap of ell as a multiple of the initial ell (keeps thin films from widening the cell list).
       split_volume_ratio:
         type: number
@@ -143,11 +143,11 @@ properties:
         type: number
         minimum: 0
         default: 0.0625
-        description: Stretch splitting stops below this fraction of the initial mean particle volume.
+        description: No split makes particles smaller than this fraction of the initial mean particle volume.
       max_particles:
         type: integer
         minimum: 1
-        default: 4000000
+        default: 1000000
         description: Splitting stops at this many particles.
   time:
     type: object

@@ -113,7 +113,7 @@ def test_splitting_keeps_particle_volumes_bounded(strip_run):
     terrain = inclined_plane(30.0, 60.0, 10.0, 0.5, 10.0, 0.5, erodible=(15.0, 45.0, 0.2))
     res = simulate(terrain, scene_with(time={"end_time": 6.0, "output_interval": 2.0}), snapshots=True)
     v0 = res.snapshots[0]["volume"].mean()
-    assert res.dataset["particles"].values.max() > res.dataset["particles"].values[0]  # splits happened
+    assert np.any(np.diff(res.dataset["particles"].values) > 0)  # splits happened (outflow also removes)
     for snap in res.snapshots:
         assert snap["volume"].max() <= 2.0 * v0 * 1.5  # threshold 2 x, one step of growth on top
     assert np.all(np.abs(balance(res.dataset)) < 1e-10)

@@ -64,8 +64,11 @@ def keep_inside(x, y, vol, n, x0, y0, dx, dy, nxg, nyg, valid, keep):
 @nb.njit(inline="always")
 def _wants(state, i, v_split, a_split, stretch, v_min):
     """0: keep; 4: grown by entrainment (volume, v_split times its own initial volume) or
-    area; 2: stretched in one direction."""
+    area; 2: stretched in one direction. Never below v_min (thin particles entrain fast
+    relative to their volume and would split without end)."""
     v = state[VOL, i]
+    if v < 4.0 * v_min:
+        return 0
     if v > v_split * state[VREF, i] or (a_split > 0.0 and v / state[D, i] > a_split):
         return 4
     if stretch > 0.0 and v > v_min and state[AREA, i] > stretch * state[PERP, i] ** 2:

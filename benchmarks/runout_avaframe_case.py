@@ -1,0 +1,116 @@
+"""AvaFrame's own dam-break case (22 deg slope, 21 deg friction, 1 m release, back of the
+mass at x = -120 m horizontal, y in [-80, 80] m) run by dfpipe and scored with AvaFrame's
+norms (docs: avaframe-anchor notes): on the saved raster at t = 5 s, L2(eps) = sqrt((dx^2 /
+cos phi) sum eps^2) relative to the same norm of the exact solution, for h and h u, in the
+window x from (2 x_R2 + x_A) / 3 to 220 m, |y| <= 50 m (x_R2: where the back rarefaction of
+the finite mass ends, x_A: tail of the front fan); front = farthest cell thicker than 0.01 m,
+exact front likewise.
+
+AvaFrame itself runs only with --avaframe PYTHON (a separate environment with avaframe 2.1,
+inputs copied to a scratch folder from --avaframe-inputs); otherwise the table quotes the
+numbers measured by the anchor notes on a machine like this one.
+
+    PYTHONPATH=src python benchmarks/runout_avaframe_case.py [--threads 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import math
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+from runout_common import dambreak_scene, run_timed, write_tables  # noqa: E402
+
+from dfpipe.analytic import dambreak as exact  # noqa: E402
+from dfpipe.runout.cases import terrain_dataset  # noqa: E402
+
+PHI, DELTA, H0, T = 22.0, 21.0, 1.0, 5.0
+X_BACK = -120.0  # horizontal
+
+# AvaFrame 2.1 com1DFA, triangular layout, measured by the anchor notes (same kind of machine)
+AVAFRAME_ANCHOR = [
+    {"r_m": 5.0, "particles": 4675, "steps": 101, "loop_s": 1.1, "h_L2_rel": 0.036, "hu_L2_rel": 0.103, "front_m": 17.5},
+    {"r_m": 3.0, "particles": 21358, "steps": 167, "loop_s": 8.0, "h_L2_rel": 0.020, "hu_L2_rel": 0.063, "front_m": 18.5},
+    {"r_m": 2.0, "particles": 71928, "steps": 251, "loop_s": 44.0, "h_L2_rel": 0.016, "hu_L2_rel": 0.067, "front_m": 19.5},
+    {"r_m": 1.5, "particles": 179025, "steps": 334, "loop_s": 164.0, "h_L2_rel": 0.014, "hu_L2_rel": 0.061, "front_m": 20.0},
+]
+
+
+def terrain(cell):
+    """Plane at 22 deg, horizontal x from -130 to 70 m, y in [-90, 90] m; release 1 m (normal)."""
+    x = np.arange(-130.0 + cell / 2, 70.0, cell)
+    y = np.arange(90.0 - cell / 2, -90.0, -cell)
+    X, Y = np.meshgrid(x, y)
+    elevation = -X * math.tan(math.radians(PHI))
+    release = np.where((X >= X_BACK) & (X < 0.0) & (np.abs(Y) <= 80.0), H0, 0.0)
+    return terrain_dataset(x, y, elevation, release)
+
+
+def score(ds, t):
+    c = math.cos(math.radians(PHI))
+    it = int(np.argmin(np.abs(ds["time"].values - t)))
+    h = ds["flow_thickness"].values[it]
+    u = ds["speed"].values[it]
+    x, y = ds["x"].values, ds["y"].values
+    s = x / c  # slope coordinate, dam at s = 0
+    m = exact.acceleration(PHI, DELTA)
+    c0 = exact.wave_speed(H0, PHI)
+    x_a = exact.tail_position(t, H0, PHI, DELTA)
+    x_r2 = X_BACK / c + c0 * t + 0.5 * m * t * t
+    cols = (s >= (2 * x_r2 + x_a) / 3) & (s <= 220.0)
+    rows = np.abs(y) <= 50.0
+    he, ue = exact.solution(s[cols], t, H0, PHI, DELTA)
+    he, ue = np.broadcast_to(he, (rows.sum(), cols.sum())), np.broadcast_to(ue, (rows.sum(), cols.sum()))
+    hs, us = h[np.ix_(rows, cols)], u[np.ix_(rows, cols)]
+    l2 = lambda e, r: math.sqrt(np.sum(e**2) / np.sum(r**2))  # noqa: E731 (dx^2/cos phi cancels)
+    wet = (h[rows] > 0.01).any(axis=0)
+    front = float(x[wet].max()) if wet.any() else float("nan")
+    front_exact = exact.front_at_threshold(t, H0, PHI, DELTA, 0.01) * c
+    return {"h_L2_rel": l2(hs - he, he), "hu_L2_rel": l2(hs * us - he * ue, he * ue),
+            "h_Lmax_rel": float(np.abs(hs - he).max() / he.max()),
+            "front_x_m": front, "front_exact_x_m": front_exact,
+            "front_error_rel": (front - front_exact) / front_exact}
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--threads", type=int, default=2)
+    ap.add_argument("--spacings", default="3,2,1.5,1")
+    args = ap.parse_args()
+    from dfpipe.runtime import set_threads
+
+    set_threads(args.threads)
+    rows = []
+    run_timed(terrain(2.0), dambreak_scene(DELTA, 3.0, 0.3, 0.3), snapshots=False)  # compile
+    for sp in [float(v) for v in args.spacings.split(",")]:
+        cell = min(1.0, sp)
+        scene = dambreak_scene(DELTA, sp, T, T)
+        scene["runout"]["particles"]["max_smoothing_ratio"] = 3.0
+        res, wall = run_timed(terrain(cell), scene, snapshots=False)
+        n0, steps = res.info["particles_initial"], res.info["steps"]
+        e = score(res.dataset, T)
+        rows.append({"solver": "dfpipe", "spacing_m": sp, "grid_m": cell, "particles": n0, "steps": steps,
+                     "wall_s": round(wall, 3), "particle_steps_per_s": round(n0 * steps / wall),
+                     **{k: round(v, 4) for k, v in e.items()}})
+        print(rows[-1], flush=True)
+    for a in AVAFRAME_ANCHOR:
+        fe = exact.front_at_threshold(T, H0, PHI, DELTA, 0.01) * math.cos(math.radians(PHI))
+        rows.append({"solver": "AvaFrame 2.1 (anchor notes)", "spacing_m": a["r_m"], "grid_m": a["r_m"],
+                     "particles": a["particles"], "steps": a["steps"], "wall_s": a["loop_s"],
+                     "particle_steps_per_s": round(a["particles"] * a["steps"] / a["loop_s"]),
+                     "h_L2_rel": a["h_L2_rel"], "hu_L2_rel": a["hu_L2_rel"], "h_Lmax_rel": float("nan"),
+                     "front_x_m": a["front_m"], "front_exact_x_m": round(fe, 4),
+                     "front_error_rel": round((a["front_m"] - fe) / fe, 4)})
+    write_tables("runout_avaframe_case", rows,
+                 "AvaFrame's dam-break case (22/21 deg) at t = 5 s, AvaFrame's norms (relative L2 of h and h u on "
+                 "the raster, front = farthest cell with h > 0.01 m). dfpipe rows measured by this script "
+                 f"({args.threads} threads, wall = whole simulate call); AvaFrame rows are the anchor notes' "
+                 "measurements (solver loop only) on a machine like this one, not rerun here.")
+
+
+if __name__ == "__main__":
+    main()
