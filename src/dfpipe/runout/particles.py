@@ -23,7 +23,8 @@ def seed(release: np.ndarray, valid: np.ndarray, nz_cell: np.ndarray, x: np.ndar
     """Particles on a square lattice of ``spacing`` over the release cells.
 
     Each takes the nearest cell's release thickness h (normal to the bed) as vertical
-    depth d = h / cos(theta) and the volume d * spacing^2 it stands for.
+    depth d = h / cos(theta); the particles of a cell share its volume d * cell area
+    (or, for spacings coarser than the cells, each carries d * spacing^2).
     Returns (px, py, volume, depth).
     """
     dx = float(x[1] - x[0])
@@ -41,8 +42,15 @@ def seed(release: np.ndarray, valid: np.ndarray, nz_cell: np.ndarray, x: np.ndar
     cj = np.clip(np.floor((y[0] - py) / dy + 0.5).astype(np.int64), 0, len(y) - 1)
     h = release[cj, ci]
     ok = (h > 0) & valid[cj, ci]
-    depth = h[ok] / nz_cell[cj[ok], ci[ok]]
-    return px[ok], py[ok], depth * spacing * spacing, depth
+    px, py, ci, cj = px[ok], py[ok], ci[ok], cj[ok]
+    depth = h[ok] / nz_cell[cj, ci]
+    if spacing <= min(dx, dy) * (1 + 1e-9):
+        # every release cell holds >= 1 particle: share the cell's volume exactly, so the
+        # particles carry the release raster's volume to round-off
+        flat = cj * len(x) + ci
+        count = np.bincount(flat, minlength=len(x) * len(y))[flat]
+        return px, py, depth * dx * dy / count, depth
+    return px, py, depth * spacing * spacing, depth
 
 
 @nb.njit(cache=True)
