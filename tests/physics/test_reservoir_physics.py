@@ -143,3 +143,17 @@ def test_denser_than_allowed_debris_is_an_input_error():
     b = validate({"debris": {"density": 3000.0}}, "reservoir.schema.yaml", "scene.yaml")
     with pytest.raises(InputError, match="debris density"):
         run_case(b, design_of(b), file="scene.yaml")
+
+
+def test_inflow_source_injects_the_hydrograph_volume():
+    from dfpipe.reservoir.inflow import froude_scaled
+
+    b = validate({"inlet_gauge": "inlet", "source": {"type": "inflow", "length_scale": 20.0},
+                  "numerics": {"end_time": 0.5}}, "reservoir.schema.yaml", "scene.yaml")
+    t = np.linspace(0, 20, 41)
+    hydro = froude_scaled(t, np.full(41, 4.0), np.ones(41), np.full(41, 4.0), 20.0)
+    ds = run_case(b, design_of(b), hydro)
+    expected = 4.0 / 20.0**1.5 * 0.5  # q_model * t_end
+    l0 = b["numerics"]["l0"]
+    assert float(ds["inflow_volume"]) == pytest.approx(expected, abs=2 * l0 * l0)
+    assert np.isfinite(float(ds["capture_rate"]))

@@ -171,6 +171,7 @@ def run_case(block: dict, design: Design, hydrograph: Hydrograph | None = None, 
     wall0 = _time.perf_counter()
     last_log = wall0
     advected = 0.0
+    target = 0.0
     log.info("reservoir case tau_B=%g Pa eta_B=%g Pa s slope=%g deg h=%g m: %d particles, l0=%g m, to t=%g s",
              design.tau_b, design.eta_b, design.slope_deg, design.water_level, len(pos), l0, t_end)
     while m.time < t_end - 1e-12:
@@ -183,11 +184,15 @@ def run_case(block: dict, design: Design, hydrograph: Hydrograph | None = None, 
             m.keep(~beyond)
         if inflow:
             q, h, u = hydrograph.at(m.time)
+            target += q * info.dt
             if q > 0 and u > 0:
                 advected += u * info.dt
-                if advected >= l0:
+                owed = target - probes.injected * l0 * l0
+                if advected >= l0 and owed > 0.5 * l0 * l0:
                     advected -= l0
-                    layers = max(1, int(round(h / l0)))
+                    # columns at the inflow speed; their height follows the volume still owed, so the
+                    # injected volume tracks the integral of q (a thickness below l0 is not resolvable)
+                    layers = max(1, int(round(owed / (l0 * l0))))
                     col = geo.inlet_column(sec, layers, l0)
                     m.add(col, np.tile(u * sec.slope_dir, (layers, 1)), np.full(layers, DEBRIS, np.int64))
                     probes.injected += layers
