@@ -77,6 +77,7 @@ properties:
       block_area: {type: number, exclusiveMinimum: 0, default: 0.3, description: "Block area in the section (m2 per unit width)."}
       block_thickness: {type: number, exclusiveMinimum: 0, default: 0.2, description: "Block thickness normal to the slope (m)."}
       length_scale: {type: number, exclusiveMinimum: 0, default: 1.0, description: "Froude length scale field/model for the inflow hydrograph: h/L, U/sqrt(L), t/sqrt(L), q/L^1.5."}
+      start_at_arrival: {type: boolean, default: true, description: "Start the model clock when the inflow discharge first exceeds 1 % of its peak (the runout's travel time to the gauge is skipped)."}
   numerics:
     type: object
     additionalProperties: false

@@ -57,6 +57,8 @@ def test_froude_scaling():
     assert h.discharge[0] == pytest.approx(8.0 / 64.0)
     assert h.thickness[0] == pytest.approx(2.0 / 16.0) and h.speed[0] == pytest.approx(1.0)
     assert h.discharge[0] == pytest.approx(h.thickness[0] * h.speed[0])  # q = U h survives the scaling
+    late = froude_scaled([0.0, 4.0, 8.0, 12.0], [0.0, 0.0, 8.0, 8.0], [2.0] * 4, [4.0] * 4, 1.0).from_arrival()
+    assert late.time[0] == 0.0 and late.time[1] == 4.0 and late.discharge[1] == 8.0
 
 
 def runout_file(path, width=20.0):

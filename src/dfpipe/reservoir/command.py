@@ -45,6 +45,8 @@ def run(args: argparse.Namespace) -> int:
         if not gauge:
             raise InputError("source type 'inflow' needs inlet_gauge", file=args.scene, key="reservoir.inlet_gauge")
         hydro = read_runout_hydrograph(args.inflow, gauge, block["source"]["length_scale"])
+        if block["source"]["start_at_arrival"]:
+            hydro = hydro.from_arrival()
     design = design_of(block, args.tau_b, args.eta_b, args.slope_deg, args.water_level)
     ds = run_case(block, design, hydro, file=args.scene)
     ds.attrs["scene"] = scene["name"]

@@ -31,6 +31,15 @@ class Hydrograph:
         return (float(np.interp(t, self.time, self.discharge)), float(np.interp(t, self.time, self.thickness)),
                 float(np.interp(t, self.time, self.speed)))
 
+    def from_arrival(self, fraction: float = 0.01) -> "Hydrograph":
+        """The same series with t = 0 where q first exceeds ``fraction`` of its peak."""
+        peak = float(self.discharge.max()) if self.discharge.size else 0.0
+        if peak <= 0:
+            return self
+        k = int(np.argmax(self.discharge > fraction * peak))
+        k = max(k - 1, 0)
+        return Hydrograph(self.time[k:] - self.time[k], self.discharge[k:], self.thickness[k:], self.speed[k:])
+
     def volume(self) -> float:
         return float(np.trapezoid(self.discharge, self.time))
 
