@@ -70,6 +70,7 @@ def test_finding_is_reported_as_not_holding_when_the_trend_is_reversed():
     finally:
         A_H = saved
     assert summary["finding"]["capture_rate_debris"]["verdict"] == "does not hold"
+    assert summary["meta"]["warnings"] == []  # exact surfaces: Q2 = 1
     assert summary["meta"]["cases_check"]["lower_at_lower_level"] == 18
 
 

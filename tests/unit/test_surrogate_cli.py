@@ -157,6 +157,23 @@ def test_each_bad_case_file_is_named(study, capsys, fault, key):
     assert f"{cases[1]}: {key}" in err and not (tmp / "surfaces.json").exists()
 
 
+def test_poor_surface_skill_is_flagged(study):
+    tmp, cfg, cases = study
+    for p in cases:  # debris overflow = the three-factor interaction, orthogonal to every fitted term: no skill
+        with xr.open_dataset(p) as src:
+            ds = src.load()
+        sign = np.sign((ds.attrs["tau_B"] - 30) * (ds.attrs["eta_B"] - 0.15) * (ds.attrs["water_level"] - 0.18))
+        ds["overflow_volume_debris"] = ((), 0.005 + 0.004 * float(sign))
+        ds.to_netcdf(p)
+    main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    assert main(["surrogate", "capture", str(tmp / "surfaces.json"), "--config", cfg, "-o", str(tmp / "c.nc"),
+                 "--summary", str(tmp / "c.yaml")]) == 0
+    warnings = yaml.safe_load((tmp / "c.yaml").read_text())["meta"]["warnings"]
+    assert len(warnings) == 1 and warnings[0].startswith("overflow_volume_debris: the chosen model's leave-one-out Q2")
+    with xr.open_dataset(tmp / "c.nc") as ds:
+        assert "overflow_volume_debris" in ds.attrs["warnings"]
+
+
 def test_bad_parameters_file_is_named(study, capsys):
     tmp, cfg, cases = study
     main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])

@@ -50,6 +50,7 @@ def to_dataset(arrays: dict, summary: dict):
         "truncated_to_box": int(meta["truncated_to_box"]), "probability_inside_box": meta["probability_inside_box"],
         "chosen_models": json.dumps(meta["chosen_models"]), "confidence": summary["confidence"],
         "finding": summary["finding"]["statement"],
+        "warnings": "; ".join(meta.get("warnings", [])) or "none",
         "finding_detail": json.dumps({k: v for k, v in summary["finding"].items() if k != "statement"}),
     })
     return ds

@@ -253,7 +253,23 @@ def run(surfaces: dict, cfg: dict, parameters: dict | None = None, config_file: 
             "allow_extrapolation": bool(cfg.get("allow_extrapolation", False)),
             "chosen_models": {r: surfaces["responses"][r]["chosen"] for r in RATES.values()},
             "cases_check": check_finding_on_cases(surfaces["cases"]) if "cases" in surfaces else None}
+    meta["warnings"] = _skill_warnings(surfaces)
+    for w in meta["warnings"]:
+        log.warning(w)
     return arrays, _summarise(arrays, cfg, meta)
+
+
+def _skill_warnings(surfaces: dict, q2_min: float = 0.5) -> list[str]:
+    """A chosen surface with little leave-one-out skill makes its capture rates indicative only."""
+    out = []
+    for response in RATES.values():
+        rec = surfaces["responses"][response]
+        q2 = rec["models"][rec["chosen"]]["q2"]
+        if q2 is None or q2 < q2_min:
+            shown = "undefined" if q2 is None else f"{q2:.3g}"
+            out.append(f"{response}: the chosen model's leave-one-out Q2 is {shown} (< {q2_min}); the surface "
+                       "predicts the cases poorly, so its capture rates are indicative only")
+    return out
 
 
 def _inflow(surfaces: dict) -> float:
