@@ -63,6 +63,7 @@ class Settings:
     regularisation: float = 100.0
     period: float = 0.0
     max_speed: float = 100.0
+    serial_below: int = 4000  # particles; fewer run on one thread (barriers cost more than they save)
 
 
 @dataclass
@@ -157,6 +158,18 @@ class MPS:
         return min(self.s.dt_max, self.s.courant * self.s.l0 / umax) if umax > 0 else self.s.dt_max
 
     def step(self) -> StepInfo:
+        if self.pos.shape[0] >= self.s.serial_below:
+            return self._step()
+        import numba
+
+        threads = numba.get_num_threads()
+        numba.set_num_threads(1)
+        try:
+            return self._step()
+        finally:
+            numba.set_num_threads(threads)
+
+    def _step(self) -> StepInfo:
         n = self.pos.shape[0]
         if n == 0:
             dt = self.s.dt_max
