@@ -1,11 +1,20 @@
 # The reservoir abstract's full design (Kinuwa, Shibata & Nishimura): 3 tau_B x 3 eta_B x
 # 3 slopes x 3 water levels = 81 reservoir cases at the abstract's resolution (l0 = 0.04 m,
 # dt = 2.5e-4 s, set in the reservoir_lab scene), response surfaces and Monte Carlo capture
-# rates at theta = 10 degrees. Run: snakemake --cores 2 --configfile config/full_study.yaml
-# (merged onto config/config.yaml: lists and values given here replace the default study's).
+# rates at theta = 10 degrees, (tau_B, eta_B) drawn from the rheology stage's joint samples.
+# Run: snakemake --cores 2 --configfile config/full_study.yaml
+# (Snakemake then reads this file instead of config/config.yaml, so it is complete on its own).
 study: dfpipe full study (reservoir abstract, 81-point design)
 scenes:
   - reservoir_lab
+scene_dir: config/scenes
+rheology:  # as in config/config.yaml: the Atami example viscometer data
+  data: resources/rheology/atami_synthetic_viscometer.csv
+  geometry: {bob_radius_mm: 3.947, cup_radius_mm: 11.447, immersed_length_mm: 60.0}
+  fit_on: couette
+  c_v: {distribution: truncated_normal, mean: 0.41, sd: 0.01}
+  samples: 10000
+  seed: 20240601
 capture:
   scene: reservoir_lab
   design:
