@@ -84,7 +84,7 @@ def settings_of(block: dict) -> Settings:
 
 
 class Probes:
-    """Interval-averaged loads and discharges, crossing counters, snapshots."""
+    """Interval loads (median of the steps) and discharges (mean), crossing counters, snapshots."""
 
     def __init__(self, sec: geo.Section, l0: float, interval: float, snap_interval: float):
         self.sec, self.l0, self.interval, self.snap_interval = sec, l0, interval, snap_interval
@@ -92,14 +92,14 @@ class Probes:
         self.snaps: list[tuple] = []
         self.over = {WATER: 0, DEBRIS: 0}
         self.injected = 0
-        self._acc = np.zeros(2)
+        self._loads: list[np.ndarray] = []
         self._acc_t = 0.0
         self._last = {"over_w": 0, "over_d": 0, "inj": 0}
         self._next_out = interval
         self._next_snap = 0.0
 
     def record_step(self, m: MPS, dt: float) -> None:
-        self._acc += m.load.sum(axis=0) * dt
+        self._loads.append(m.load.sum(axis=0))
         self._acc_t += dt
 
     def crossed(self, m: MPS, crossed: np.ndarray) -> None:
@@ -113,7 +113,9 @@ class Probes:
         if (not force and m.time + 1e-12 < self._next_out) or (force and self._acc_t == 0.0 and self.rows):
             return
         span = max(self._acc_t, 1e-12)
-        f = self._acc / span
+        # median over the interval's steps: single-step MPS pressure spikes (a squeezed particle)
+        # would otherwise dominate the peak load
+        f = np.median(np.array(self._loads), axis=0) if self._loads else np.zeros(2)
         a = self.l0**2
         dw = (self.over[WATER] - self._last["over_w"]) * a
         dd = (self.over[DEBRIS] - self._last["over_d"]) * a
@@ -126,7 +128,7 @@ class Probes:
                               inflow_discharge=di / span, debris_in_basin=held, debris_front_x=front,
                               particles=m.pos.shape[0]))
         self._last = {"over_w": self.over[WATER], "over_d": self.over[DEBRIS], "inj": self.injected}
-        self._acc[:] = 0.0
+        self._loads = []
         self._acc_t = 0.0
         self._next_out += self.interval
 
@@ -240,8 +242,8 @@ def _dataset(block, design, sec, m, probes, initial_debris, initial_total, rho_d
         overflow_volume_water=(v_w, "m2", "water overflow volume per unit width"),
         capture_rate=(cap, "1", "C_cap = 1 - V_ov/V_in (all material)"),
         capture_rate_debris=(cap_d, "1", "C_cap^df = 1 - V_ov^df/V_in"),
-        peak_horizontal_load=(float(np.nanmax(series["horizontal_load"])), "N m-1", "peak of the interval-averaged horizontal load"),
-        peak_vertical_load=(float(np.nanmax(series["vertical_load"])), "N m-1", "peak of the interval-averaged vertical load"),
+        peak_horizontal_load=(float(np.nanmax(series["horizontal_load"])), "N m-1", "peak of the interval-median horizontal load"),
+        peak_vertical_load=(float(np.nanmax(series["vertical_load"])), "N m-1", "peak of the interval-median vertical load"),
         debris_held_volume=(float(np.count_nonzero((m.phase == DEBRIS) & (m.pos[:, 0] < sec.crest_downstream_x)) * a),
                             "m2", "debris upstream of the crest at the end"),
         debris_density=(rho_d, "kg m-3", "debris density"),
