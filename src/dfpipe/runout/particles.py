@@ -70,14 +70,15 @@ def keep_inside(x, y, vol, n, x0, y0, dx, dy, nxg, nyg, valid, keep):
 
 
 @nb.njit(inline="always")
-def _wants(state, i, v_split, a_split, stretch, v_min):
+def _wants(state, i, v_split, v_mean, a_split, stretch, v_min):
     """0: keep; 4: grown by entrainment (volume, v_split times its own initial volume) or
-    area; 2: stretched in one direction. Never below v_min (thin particles entrain fast
-    relative to their volume and would split without end)."""
+    area; 2: stretched in one direction. A volume split also needs v_split times the mean
+    initial volume v_mean, and no split goes below v_min: thin particles entrain fast relative
+    to their volume and splitting them cascades into a stiff, unstable swarm."""
     v = state[VOL, i]
     if v < 4.0 * v_min:
         return 0
-    if v > v_split * state[VREF, i] or (a_split > 0.0 and v / state[D, i] > a_split):
+    if v > v_split * max(state[VREF, i], v_mean) or (a_split > 0.0 and v / state[D, i] > a_split):
         return 4
     if stretch > 0.0 and v > v_min and state[AREA, i] > stretch * state[PERP, i] ** 2:
         return 2
@@ -85,15 +86,15 @@ def _wants(state, i, v_split, a_split, stretch, v_min):
 
 
 @nb.njit(cache=True)
-def count_splits(state, n, v_split, a_split, stretch, v_min):
+def count_splits(state, n, v_split, v_mean, a_split, stretch, v_min):
     c = 0
     for i in range(n):
-        c += _wants(state, i, v_split, a_split, stretch, v_min) > 0
+        c += _wants(state, i, v_split, v_mean, a_split, stretch, v_min) > 0
     return c
 
 
 @nb.njit(cache=True)
-def split(state, n, v_split, a_split, stretch, v_min, sxx, syy, sxy, cell, no_split, limit):
+def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cell, no_split, limit):
     """Split particles that grew too large (volume or area past their thresholds) into 4 of
     a quarter volume on a square of half their size, and particles stretched to an aspect
     ratio past ``stretch`` into 2 along the stretch direction (largest eigenvector of the
@@ -103,7 +104,7 @@ def split(state, n, v_split, a_split, stretch, v_min, sxx, syy, sxy, cell, no_sp
     Returns the new particle count (at most ``limit``)."""
     m = n
     for i in range(n):
-        kind = _wants(state, i, v_split, a_split, stretch, v_min)
+        kind = _wants(state, i, v_split, v_mean, a_split, stretch, v_min)
         if kind == 0 or no_split[cell[i]] > 0:
             continue
         if m + kind - 1 > limit:

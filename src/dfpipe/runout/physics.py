@@ -49,11 +49,14 @@ def pressure_coefficients(d, nz, gn, div, n, k_expand, k_compress, pc, snd, h, k
 
 
 @particle_loop()
-def max_rate(ux, uy, uz, ell, snd, n, out):
-    """Per particle (c + |u|)/ell, whose maximum sets the CFL time step."""
+def max_rate(ux, uy, uz, ell, snd, fx, fy, n, out):
+    """Per particle max((c + |u|)/ell, sqrt(|f|/ell)), whose maximum sets the time step
+    (CFL on wave speed plus velocity, and a force limit for particles pushed hard, e.g.
+    just after a split)."""
     for i in nb.prange(n):
         s = math.sqrt(ux[i] * ux[i] + uy[i] * uy[i] + uz[i] * uz[i])
-        out[i] = (snd[i] + s) / ell[i]
+        f = math.sqrt(fx[i] * fx[i] + fy[i] * fy[i])
+        out[i] = max((snd[i] + s) / ell[i], math.sqrt(f / ell[i]))
 
 
 @particle_loop()

@@ -147,6 +147,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     s[VREF, :n] = pv
     ell_cap = p.ell_ratio * ell0
     v_split = p.split_volume_ratio
+    v_mean = float(pv.mean())
     a_split = p.split_area_ratio * spacing * spacing
     v_min_stretch = p.min_split_volume_ratio * float(pv.mean())
 
@@ -263,8 +264,10 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             first = False
             if out_idx >= len(out_times):
                 break
-        # 4. time step
-        physics.max_rate(s[UX], s[UY], s[UZ], s[ELL], buf.snd, n, buf.rate)
+        # 4. forces, then the time step (CFL and force limit)
+        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.pc, buf.omega, buf.snd, n, p.alpha,
+                   xmin, ymin, cs, ncx, ncy, buf.start, buf.fx, buf.fy, s[DIV], buf.sxx, buf.syy, buf.sxy)
+        physics.max_rate(s[UX], s[UY], s[UZ], s[ELL], buf.snd, buf.fx, buf.fy, n, buf.rate)
         rate = float(buf.rate[:n].max())
         dt = p.max_dt if rate <= 0 else min(p.cfl / rate, p.max_dt)
         t_next = out_times[out_idx]
@@ -273,9 +276,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             hit = True
         else:
             hit = False
-        # 5. forces, entrainment demand, kick
-        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.pc, buf.omega, buf.snd, n, p.alpha,
-                   xmin, ymin, cs, ncx, ncy, buf.start, buf.fx, buf.fy, s[DIV], buf.sxx, buf.syy, buf.sxy)
+        # 5. entrainment demand, kick
         if entrain:
             physics.entrainment_demand(s[UX], s[UY], s[UZ], s[VOL], buf.h, buf.gn, buf.cell, n, dt, g, p.model,
                                        p.p0, p.p1, p.rho, p.h_min, left, p.bed_tan_phi, p.bed_cohesion,
@@ -301,12 +302,12 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             maps.gauge_crossings(buf.xold, buf.yold, s[X], s[Y], s[VOL], buf.cell, n, cross_mask, segs, gauge_flux)
         particles.stretch_area(s[AREA], s[DIV], n, dt)
         if entrain or a_split > 0 or p.split_stretch_ratio > 0:
-            c = particles.count_splits(s, n, v_split, a_split, p.split_stretch_ratio, v_min_stretch)
+            c = particles.count_splits(s, n, v_split, v_mean, a_split, p.split_stretch_ratio, v_min_stretch)
             if c and n < p.max_particles:
                 if n + 3 * c > buf.cap:
                     buf.grow(max(2 * buf.cap, n + 3 * c + 1024))
                     s = buf.state
-                n = particles.split(s, n, v_split, a_split, p.split_stretch_ratio, v_min_stretch,
+                n = particles.split(s, n, v_split, v_mean, a_split, p.split_stretch_ratio, v_min_stretch,
                                     buf.sxx, buf.syy, buf.sxy, buf.cell, cross_mask,
                                     min(p.max_particles, buf.cap))
         t = t_next if hit else t + dt

@@ -121,7 +121,8 @@ def depth_newton(x, y, vol, d, ell, n, eta, ell_cap, xmin, ymin, cs, ncx, ncy, s
             dn = s  # fixed point where Newton's slope is unreliable
         dn = min(max(dn, 0.5 * di), 2.0 * di)
         resid[i] = abs(res) / di
-        omega[i] = 1.0 if capped else max((2.0 * s - s2) / (2.0 * di), 0.1)
+        # bounded: right after a split the iteration is not converged and Omega can be far off
+        omega[i] = 1.0 if capped else min(max((2.0 * s - s2) / (2.0 * di), 0.5), 2.0)
         d[i] = dn
         ell[i] = min(eta * math.sqrt(vol[i] / dn), ell_cap)
 
