@@ -63,6 +63,7 @@ class Settings:
     regularisation: float = 100.0
     period: float = 0.0
     max_speed: float = 100.0
+    correction_limit: float = 2.0
     serial_below: int = 4000  # particles; fewer run on one thread (barriers cost more than they save)
 
 
@@ -90,9 +91,25 @@ class Counters:
     pressure_iterations: int = 0
     viscosity_iterations: int = 0
     implicit_steps: int = 0
+    limited_corrections: int = 0
     particle_steps: float = 0.0
     loop_seconds: float = 0.0
     timings: dict = field(default_factory=dict)
+
+
+def _limit_correction(acc: np.ndarray, ustar: np.ndarray, dt: float, floor: float) -> int:
+    """Cap the pressure-correction velocity at 2 max(|u*|, floor) per particle; returns how many were capped.
+
+    A particle pressed onto a wall is tied to few fluid neighbours in the PPE, so the divergence
+    source of its wall approach can give it a pressure whose gradient (minimum-pressure form)
+    overshoots by an order of magnitude; without the cap one such particle leaves at tens of m/s.
+    """
+    du = dt * np.hypot(acc[:, 0], acc[:, 1])
+    cap = 2.0 * np.maximum(np.hypot(ustar[:, 0], ustar[:, 1]), floor)
+    over = du > cap
+    if np.any(over):
+        acc[over] *= (cap[over] / du[over])[:, None]
+    return int(np.count_nonzero(over))
 
 
 class MPS:
@@ -221,6 +238,7 @@ class MPS:
         wall_load(self.p, c.count, c.dist, c.nx, c.ny, c.grp, self.load_group, ref.table, inv_dx, l0, ref.n0_g,
                   self.load)
         acc = self.grad / self.rho[:, None]
+        limited = _limit_correction(acc, ustar, dt, s.correction_limit * np.sqrt(float(np.hypot(*self.gravity)) * l0))
         self.vel = ustar - dt * acc
         self.pos -= dt * dt * acc
         c.update(self.pos, self.walls, self.re_lap)
@@ -237,6 +255,7 @@ class MPS:
         k.pressure_iterations += pit
         k.viscosity_iterations += vit
         k.implicit_steps += int(implicit)
+        k.limited_corrections += limited
         k.particle_steps += n
         k.loop_seconds += time.perf_counter() - t0
         return StepInfo(dt, pit, vit, implicit, int(self.surface.sum()))
