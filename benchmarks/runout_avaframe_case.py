@@ -76,10 +76,71 @@ def score(ds, t):
             "front_error_rel": (front - front_exact) / front_exact}
 
 
+AVA_DRIVER = r"""
+import configparser, pathlib, sys, time
+from avaframe.com1DFA import com1DFA
+from avaframe.in3Utils import cfgUtils
+r = sys.argv[1]
+cfgMain = cfgUtils.getGeneralConfig()
+cfgMain["MAIN"]["avalancheDir"] = "avaDamBreak"
+cp = configparser.ConfigParser()
+cp.optionxform = str
+cp.read("avaDamBreak/Inputs/damBreak_com1DFACfg.ini")
+g = cp["GENERAL"]
+# as the anchor notes: 2.1 needs iniStep off; triangular layout for a fair comparison
+g.update(iniStep="False", initPartDistType="triangular", tEnd="5", tSteps="0:5", sphKernelRadius=r,
+         meshCellSize=r, nPPK0="20", aPPK="-1")
+with open("cfg_run.ini", "w") as fh:
+    cp.write(fh)
+t0 = time.perf_counter()
+com1DFA.com1DFAMain(cfgMain, cfgInfo=pathlib.Path("cfg_run.ini"))
+print("WALL", time.perf_counter() - t0)
+"""
+
+
+def read_asc(path):
+    head = {}
+    with open(path) as fh:
+        for _ in range(6):
+            k, v = fh.readline().split()
+            head[k.lower()] = float(v)
+        data = np.loadtxt(fh)
+    cs = head["cellsize"]
+    x = head["xllcorner"] + cs * (np.arange(int(head["ncols"])) + 0.5)
+    y = head["yllcorner"] + cs * (np.arange(int(head["nrows"]))[::-1] + 0.5)
+    return x, y, np.nan_to_num(data)
+
+
+def run_avaframe(python, inputs, r, scratch):
+    """AvaFrame com1DFA on its dam break in a scratch folder; scored like dfpipe."""
+    import shutil
+    import subprocess
+
+    import xarray as xr
+
+    work = Path(scratch) / f"r{r:g}"
+    shutil.rmtree(work, ignore_errors=True)
+    shutil.copytree(inputs, work / "avaDamBreak" / "Inputs")
+    out = subprocess.run([python, "-c", AVA_DRIVER, f"{r:g}"], cwd=work, capture_output=True, text=True, check=True)
+    wall = float([ln for ln in out.stdout.splitlines() if ln.startswith("WALL")][-1].split()[1])
+    steps_dir = work / "avaDamBreak" / "Outputs" / "com1DFA" / "peakFiles" / "timeSteps"
+    ft = sorted(steps_dir.glob("*_FT_t*.asc"))[-1]
+    t_saved = float(ft.stem.split("_t")[-1])
+    x, y, h = read_asc(ft)
+    _, _, fv = read_asc(str(ft).replace("_FT_", "_FV_"))
+    ds = xr.Dataset({"flow_thickness": (("time", "y", "x"), h[None]), "speed": (("time", "y", "x"), fv[None])},
+                    coords={"time": [t_saved], "x": x, "y": y})
+    return ds, wall, t_saved
+
+
 def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--threads", type=int, default=2)
     ap.add_argument("--spacings", default="3,2,1.5,1")
+    ap.add_argument("--avaframe", default=None, help="python of an environment with avaframe 2.1")
+    ap.add_argument("--avaframe-inputs", default=None, help="AvaFrame's avaDamBreak/Inputs folder")
+    ap.add_argument("--avaframe-radii", default="5,3,2")
+    ap.add_argument("--scratch", default="/tmp/dfpipe_avaframe_case")
     args = ap.parse_args()
     from dfpipe.runtime import set_threads
 
@@ -97,6 +158,15 @@ def main():
                      "wall_s": round(wall, 3), "particle_steps_per_s": round(n0 * steps / wall),
                      **{k: round(v, 4) for k, v in e.items()}})
         print(rows[-1], flush=True)
+    if args.avaframe and args.avaframe_inputs:
+        for r in [float(v) for v in args.avaframe_radii.split(",")]:
+            ds, wall, t_saved = run_avaframe(args.avaframe, args.avaframe_inputs, r, args.scratch)
+            e = score(ds, t_saved)
+            steps = int(round(t_saved / (0.01 * r)))
+            rows.append({"solver": "AvaFrame 2.1 (run here)", "spacing_m": r, "grid_m": r, "particles": -1,
+                         "steps": steps, "wall_s": round(wall, 3), "particle_steps_per_s": -1,
+                         **{k: round(v, 4) for k, v in e.items()}})
+            print(rows[-1], flush=True)
     for a in AVAFRAME_ANCHOR:
         fe = exact.front_at_threshold(T, H0, PHI, DELTA, 0.01) * math.cos(math.radians(PHI))
         rows.append({"solver": "AvaFrame 2.1 (anchor notes)", "spacing_m": a["r_m"], "grid_m": a["r_m"],
@@ -108,8 +178,10 @@ def main():
     write_tables("runout_avaframe_case", rows,
                  "AvaFrame's dam-break case (22/21 deg) at t = 5 s, AvaFrame's norms (relative L2 of h and h u on "
                  "the raster, front = farthest cell with h > 0.01 m). dfpipe rows measured by this script "
-                 f"({args.threads} threads, wall = whole simulate call); AvaFrame rows are the anchor notes' "
-                 "measurements (solver loop only) on a machine like this one, not rerun here.")
+                 f"({args.threads} threads, wall = whole simulate call). 'AvaFrame 2.1 (run here)': com1DFA run by "
+                 "this script on this machine (wall = whole com1DFAMain call incl. preprocessing and output; "
+                 "scored at its saved time 5.05 s with the same norms; particles not reported by its outputs). "
+                 "'anchor notes': measurements of the notes (solver loop only) on a machine like this one.")
 
 
 if __name__ == "__main__":
