@@ -37,5 +37,6 @@ properties:
       $ref: terrain.schema.yaml#/$defs/gauge
   runout:
     $ref: runout.schema.yaml
+    default: {}  # every scene runs the runout, so its defaults are always filled
   reservoir:
     $ref: reservoir.schema.yaml

@@ -24,9 +24,13 @@ class Grid:
 
 
 def box_mask(grid: Grid, box) -> np.ndarray:
+    """Cells whose centre is in the half-open box [xmin, xmax) x [ymin, ymax).
+
+    Half-open, so boxes sharing an edge never both claim a cell on it.
+    """
     xmin, ymin, xmax, ymax = box
-    return ((grid.x[None, :] >= xmin) & (grid.x[None, :] <= xmax)
-            & (grid.y[:, None] >= ymin) & (grid.y[:, None] <= ymax))
+    return ((grid.x[None, :] >= xmin) & (grid.x[None, :] < xmax)
+            & (grid.y[:, None] >= ymin) & (grid.y[:, None] < ymax))
 
 
 def geojson_shapes(path: Path, file: str, key: str) -> list[dict]:

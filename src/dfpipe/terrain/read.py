@@ -100,7 +100,7 @@ def target_crs(raster: Raster, scene: dict, scene_file: str):
         if scene_crs is not None and not scene_crs.is_geographic:
             return scene_crs
         ny, nx = raster.values.shape
-        lon, lat = raster.transform * (nx / 2, ny / 2)
+        lon, lat = raster.transform @ (nx / 2, ny / 2)
         crs = utm_crs(lon, lat)
         log.info("geographic raster reprojected to %s", crs.to_string())
         return crs
