@@ -11,3 +11,11 @@ rheology:
   samples: 10000
   seed: 20240601
   compare_presets: [glenwood_4, aspen_natural_soil]
+capture:
+  # A small 2 x 2 x 1 x 2 design on the valley's reservoir section (8 MPS cases);
+  # config/full_study.yaml runs the abstract's 81-point design.
+  scene: valley
+  design:
+    type: full_factorial
+    factors: {tau_B: [3.0, 60.0], eta_B: [0.1, 1.0], slope_deg: [10.0], water_level: [0.11, 0.25]}
+  montecarlo: {samples: 131072, sampler: sobol, slope_deg: 10.0}

@@ -20,5 +20,8 @@ runout:
 reservoir:
   slope_deg: 10.0
   water_level: 0.18
+  # density follows tau_B through an O'Brien-Julien law (Aspen Pit 1), as the
+  # abstract derives concentration and density from the Bingham parameters
+  debris: {concentration_law: {alpha: 0.0181, beta: 25.7}}
   source: {type: block, block_area: 0.3, block_thickness: 0.2}
   numerics: {l0: 0.04, dt: 0.00025, end_time: 6.0}

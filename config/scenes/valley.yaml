@@ -22,3 +22,14 @@ erodible_bed:
 gauges:
   - name: inlet
     line: [[292, 0], [292, 80]]
+runout:
+  time: {end_time: 90.0, output_interval: 1.0}
+reservoir:
+  # The basin behind the embankment on the map, and a 2-D lab-scale section of it:
+  # debris enters from the runout's inlet gauge hydrograph, Froude-scaled by 1:10.
+  footprint: {box: [300, 0, 364, 80]}
+  inlet_gauge: inlet
+  slope_deg: 10.0
+  water_level: 0.18
+  source: {type: inflow, length_scale: 10.0}
+  numerics: {l0: 0.04, dt: 0.00025, end_time: 5.0}
