@@ -148,12 +148,37 @@ def load_scene(path: str | os.PathLike) -> dict:
     return scene
 
 
-def load_study(path: str | os.PathLike) -> dict:
-    """Read and validate the study config (``config/config.yaml``)."""
-    data = read_yaml(path)
-    if not isinstance(data, dict):
-        raise InputError("the study config must be a YAML mapping", file=str(path))
-    return validate(data, "config.schema.yaml", path)
+def merge_configs(base: dict, update: dict) -> dict:
+    """Deep merge, later wins: how Snakemake merges ``--configfile`` files."""
+    out = copy.deepcopy(base)
+    for key, value in update.items():
+        if isinstance(value, dict) and isinstance(out.get(key), dict):
+            out[key] = merge_configs(out[key], value)
+        else:
+            out[key] = copy.deepcopy(value)
+    return out
+
+
+def load_study(paths, block: str | None = None) -> tuple[dict, str]:
+    """Read, merge (later wins) and validate study configs (``config/config.yaml``).
+
+    Returns the validated study and the file to name in messages: the last file
+    that sets ``block`` (or the last file). With ``block``, a study without it is
+    an error naming that file and key.
+    """
+    paths = [paths] if isinstance(paths, (str, os.PathLike)) else list(paths)
+    merged, source = {}, str(paths[-1])
+    for path in paths:
+        doc = read_yaml(path)
+        if not isinstance(doc, dict):
+            raise InputError("the study config must be a YAML mapping", file=str(path))
+        if block and block in doc:
+            source = str(path)
+        merged = merge_configs(merged, doc)
+    study = validate(merged, "config.schema.yaml", source)
+    if block and not study.get(block):
+        raise InputError(f"the study config has no {block} block", file=source, key=block)
+    return study, source
 
 
 def resolve_path(scene: dict, relpath: str) -> Path:

@@ -3,7 +3,6 @@
 Reference: conservation of volume, flow + outflow - initial = eroded (abstract section 4.2),
 and the Mohr-Coulomb threshold of eq. 8 (no erosion where tau_b <= tau_yield)."""
 
-import math
 
 import numpy as np
 import pytest

@@ -9,7 +9,7 @@ import pytest
 from dfpipe.report import figures, html
 from dfpipe.report.sections.benchmarks import columns
 from dfpipe.report.sections.surrogate import loo_prediction
-from dfpipe.report.study import merge
+from dfpipe.scene import merge_configs as merge
 
 
 @pytest.mark.parametrize("azimuth", [0.0, 135.0, 315.0])

@@ -5,22 +5,11 @@ File names of the stage outputs live here, in one place (see docs/interfaces.md)
 
 from __future__ import annotations
 
-import copy
 from dataclasses import dataclass, field
 from pathlib import Path
 
 from dfpipe.errors import InputError
-
-
-def merge(base: dict, update: dict) -> dict:
-    """Deep merge as Snakemake merges ``--configfile`` files onto the workflow config."""
-    out = copy.deepcopy(base)
-    for key, value in update.items():
-        if isinstance(value, dict) and isinstance(out.get(key), dict):
-            out[key] = merge(out[key], value)
-        else:
-            out[key] = copy.deepcopy(value)
-    return out
+from dfpipe.scene import merge_configs as merge
 
 
 @dataclass

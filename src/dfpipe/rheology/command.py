@@ -23,32 +23,12 @@ def add_parser(subparsers) -> None:
     p.set_defaults(func=run)
 
 
-def merge(base: dict, update: dict) -> dict:
-    """Deep merge, later wins (Snakemake's --configfile rule)."""
-    out = dict(base)
-    for key, value in update.items():
-        out[key] = merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
-    return out
-
-
 def load_block(paths: list[str]) -> tuple[dict, str]:
-    """The validated rheology block of the merged study files, and the file that set ``rheology.data``."""
-    from dfpipe.errors import InputError
-    from dfpipe.scene import read_yaml, validate
+    """The validated rheology block of the merged study files, and the file that set it."""
+    from dfpipe.scene import load_study
 
-    merged, source = {}, paths[-1]
-    for path in paths:
-        doc = read_yaml(path)
-        if not isinstance(doc, dict):
-            raise InputError("the study config must be a YAML mapping", file=path)
-        if isinstance(doc.get("rheology"), dict) and "data" in doc["rheology"]:
-            source = path
-        merged = merge(merged, doc)
-    validate(merged, "config.schema.yaml", source)
-    if not merged.get("rheology"):
-        raise InputError("no rheology block", file=paths[-1], key="rheology")
-    # validated on its own too: jsonschema fills no defaults across a $ref to a file that declares $schema
-    return validate(merged["rheology"], "rheology.schema.yaml", source), source
+    study, source = load_study(paths, block="rheology")
+    return study["rheology"], source
 
 
 def run(args: argparse.Namespace) -> int:

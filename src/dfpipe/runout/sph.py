@@ -14,7 +14,6 @@ import math
 import numba as nb
 
 from dfpipe.runout.dispatch import particle_loop
-import numpy as np
 
 W_NORM = 7.0 / (4.0 * math.pi)  # 2-D Wendland C2 with support 2 ell
 

@@ -46,32 +46,12 @@ def add_parser(subparsers) -> None:
     c.set_defaults(func=run)
 
 
-def _merge(base: dict, update: dict) -> dict:
-    """Deep merge, later wins: how Snakemake merges --configfile files onto the workflow config."""
-    out = dict(base)
-    for key, value in update.items():
-        out[key] = _merge(out[key], value) if isinstance(value, dict) and isinstance(out.get(key), dict) else value
-    return out
-
-
 def _capture_config(paths: list[str]) -> tuple[dict, str]:
     """The validated capture block of the merged study config, and the file that gave it."""
-    from dfpipe.errors import InputError
-    from dfpipe.scene import read_yaml, validate
+    from dfpipe.scene import load_study
 
-    merged, source = {}, paths[-1]
-    for path in paths:
-        data = read_yaml(path)
-        if not isinstance(data, dict):
-            raise InputError("the study config must be a YAML mapping", file=path)
-        if "capture" in data:
-            source = path
-        merged = _merge(merged, data)
-    study = validate(merged, "config.schema.yaml", source)
-    if not study.get("capture"):
-        raise InputError("the study config has no capture block", file=source, key="capture")
-    # validate the block again on its own: defaults are not filled through the study schema's $ref
-    return validate(study["capture"], "capture.schema.yaml", source), source
+    study, source = load_study(paths, block="capture")
+    return study["capture"], source
 
 
 def run(args: argparse.Namespace) -> int:
