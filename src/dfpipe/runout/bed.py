@@ -53,13 +53,7 @@ def update_cells(b, fields, cells, ncell, dx, dy, curvature):
         j0, i0 = c // nx, c % nx
         for j in range(max(j0 - 1, 0), min(j0 + 2, ny)):
             for i in range(max(i0 - 1, 0), min(i0 + 2, nx)):
-                _derivs_at(b, j, i, dx, dy, tmp)
-                for f in range(NFIELD):
-                    fields[f, j, i] = tmp[f]
-                if not curvature:
-                    fields[3, j, i] = 0.0
-                    fields[4, j, i] = 0.0
-                    fields[5, j, i] = 0.0
+                _store(b, fields, j, i, dx, dy, curvature, tmp)
 
 
 def bed_fields(elevation: np.ndarray, valid: np.ndarray, dx: float, dy: float, curvature: bool) -> np.ndarray:
@@ -72,9 +66,7 @@ def bed_fields(elevation: np.ndarray, valid: np.ndarray, dx: float, dy: float, c
         idx = distance_transform_edt(~valid, return_distances=False, return_indices=True)
         b = b[tuple(idx)]
     fields = np.empty((NFIELD,) + b.shape)
-    allcells = np.arange(b.size, dtype=np.int64)
     _fill_all(b, fields, dx, dy, curvature)
-    del allcells
     return fields, b
 
 
@@ -84,13 +76,19 @@ def _fill_all(b, fields, dx, dy, curvature):
     tmp = np.empty(NFIELD)
     for j in range(ny):
         for i in range(nx):
-            _derivs_at(b, j, i, dx, dy, tmp)
-            for f in range(NFIELD):
-                fields[f, j, i] = tmp[f]
-            if not curvature:
-                fields[3, j, i] = 0.0
-                fields[4, j, i] = 0.0
-                fields[5, j, i] = 0.0
+            _store(b, fields, j, i, dx, dy, curvature, tmp)
+
+
+@nb.njit(cache=True)
+def _store(b, fields, j, i, dx, dy, curvature, tmp):
+    """Bed fields of cell (j, i) into ``fields``; second derivatives zeroed without curvature."""
+    _derivs_at(b, j, i, dx, dy, tmp)
+    for f in range(NFIELD):
+        fields[f, j, i] = tmp[f]
+    if not curvature:
+        fields[3, j, i] = 0.0
+        fields[4, j, i] = 0.0
+        fields[5, j, i] = 0.0
 
 
 @particle_loop()
