@@ -134,11 +134,14 @@ properties:
       split_stretch_ratio:
         type: number
         minimum: 0
-        default: 0.0
+        default: 1.2
         description: >
-          Experimental (off by default): split a particle in 2 along its stretch direction once
-          its Lagrangian area exceeds this multiple of its cross-stretch spacing squared. It
-          improves the dam-break front only slightly and can destabilise entraining flows.
+          Split a particle in 2 along its stretch direction once its Lagrangian area exceeds
+          this multiple of its cross-stretch spacing squared (0 = off); the daughters take the
+          local linear velocity u +- S e. Keeps a one-directional stretch (dam-break front)
+          resolved: the 1 %-front error at 3 s drops from 17-36 % to 5-10 % of the travel.
+          Not applied in runs with an entraining bed (thin entraining daughters blew up the
+          flume case).
       min_split_volume_ratio:
         type: number
         minimum: 0

@@ -135,6 +135,14 @@ def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cel
             t = m
             state[X, i], state[Y, i] = xi + ex, yi + ey
             state[X, t], state[Y, t] = xi - ex, yi - ey
+            # daughters sample the linear velocity field u +- S e (S the strain rate): keeps the
+            # stretching flow resolved and conserves momentum (the two offsets cancel)
+            dux = sxx[i] * ex + sxy[i] * ey
+            duy = sxy[i] * ex + syy[i] * ey
+            state[UX, i] += dux
+            state[UY, i] += duy
+            state[UX, t] -= dux
+            state[UY, t] -= duy
             for q in (i, t):
                 state[VOL, q] = 0.5 * v
                 state[VREF, q] = 0.5 * v

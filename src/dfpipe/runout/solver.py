@@ -152,6 +152,8 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     v_min_stretch = p.min_split_volume_ratio * float(pv.mean())
 
     entrain = erodible is not None and p.bed_tan_phi is not None
+    # stretch splitting makes thin, fast-entraining particles that blow up (flume case): off there
+    stretch = 0.0 if entrain else p.split_stretch_ratio
     left = (np.where(valid, erodible, 0.0) * area).ravel().astype(np.float64) if entrain else np.zeros(nx * ny)
     eroded = np.zeros(nx * ny)
     touched = np.zeros(nx * ny, dtype=np.int64)
@@ -301,13 +303,13 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         if ngauge:
             maps.gauge_crossings(buf.xold, buf.yold, s[X], s[Y], s[VOL], buf.cell, n, cross_mask, segs, gauge_flux)
         particles.stretch_area(s[AREA], s[DIV], n, dt)
-        if entrain or a_split > 0 or p.split_stretch_ratio > 0:
-            c = particles.count_splits(s, n, v_split, v_mean, a_split, p.split_stretch_ratio, v_min_stretch)
+        if entrain or a_split > 0 or stretch > 0:
+            c = particles.count_splits(s, n, v_split, v_mean, a_split, stretch, v_min_stretch)
             if c and n < p.max_particles:
                 if n + 3 * c > buf.cap:
                     buf.grow(max(2 * buf.cap, n + 3 * c + 1024))
                     s = buf.state
-                n = particles.split(s, n, v_split, v_mean, a_split, p.split_stretch_ratio, v_min_stretch,
+                n = particles.split(s, n, v_split, v_mean, a_split, stretch, v_min_stretch,
                                     buf.sxx, buf.syy, buf.sxy, buf.cell, cross_mask,
                                     min(p.max_particles, buf.cap))
         t = t_next if hit else t + dt
