@@ -17,6 +17,14 @@ from numba import njit, prange
 from dfpipe.reservoir.kernel import weight
 from dfpipe.reservoir.walls import WALL_SUMS, WS_HX, WS_HY, WS_ZL, WS_ZV
 
+try:  # optional: algebraic multigrid preconditioner for the pressure Poisson equation
+    import pyamg
+except ImportError:  # pragma: no cover - falls back to Jacobi-PCG
+    pyamg = None
+
+AMG_AVAILABLE = pyamg is not None
+AMG_MIN_UNKNOWNS = 4000  # below this the Jacobi-PCG is cheaper than an AMG setup (2,211 particles: 6 vs 10 ms per step)
+
 
 @njit(parallel=True, cache=False)
 def _row_counts(start, nbr, r, re, unknown, counts):
@@ -190,3 +198,63 @@ def solve_spd(a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, rtol: float, maxi
         return x, 0, 0.0
     it, res = _pcg(a.indptr.astype(np.int64), a.indices.astype(np.int64), a.data, b, x, rtol, maxiter)
     return x, int(it), float(res)
+
+
+
+def _vcycle(ml, lvl, b):
+    """One V(1,1)-cycle of a pyamg hierarchy from x = 0, written out so that no BLAS call is made:
+    pyamg's own cycle takes vector norms through OpenBLAS, whose thread pool fights numba's
+    threads on the 2-core machine (0.2 s instead of 0.01 s per solve)."""
+    level = ml.levels[lvl]
+    if lvl == len(ml.levels) - 1:
+        return np.asarray(ml.coarse_solver(level.A, b), dtype=float).ravel()
+    x = np.zeros_like(b)
+    level.presmoother(level.A, x, b)
+    e = _vcycle(ml, lvl + 1, level.R @ (b - level.A @ x))
+    x += level.P @ e
+    level.postsmoother(level.A, x, b)
+    return x
+
+
+def solve_spd_amg(a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, rtol: float, maxiter: int):
+    """CG preconditioned by one classical (Ruge-Stuben) AMG V-cycle from pyamg, built afresh for ``a``.
+
+    Same stopping rule as :func:`solve_spd` (||b - A x|| <= rtol ||b||, warm start from ``x0``);
+    falls back to the Jacobi-PCG when pyamg is missing, the system is small, or the AMG-CG
+    stalls. Returns (x, iterations, relative residual).
+    """
+    n = b.shape[0]
+    if pyamg is None or n < AMG_MIN_UNKNOWNS:
+        return solve_spd(a, b, x0, rtol, maxiter)
+    bnorm = np.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        return np.zeros(n), 0, 0.0
+    indptr, indices = a.indptr.astype(np.int64), a.indices.astype(np.int64)
+    ml = pyamg.ruge_stuben_solver(a)
+    x = np.array(x0, dtype=float, copy=True)
+    q = np.empty(n)
+    _spmv(indptr, indices, a.data, x, q)
+    r = b - q
+    res = np.sqrt(_dot(r, r)) / bnorm
+    z = _vcycle(ml, 0, r)
+    p = z.copy()
+    rz = _dot(r, z)
+    it = 0
+    while res > rtol and it < min(maxiter, 100):
+        _spmv(indptr, indices, a.data, p, q)
+        alpha = rz / _dot(p, q)
+        x += alpha * p
+        r -= alpha * q
+        res = np.sqrt(_dot(r, r)) / bnorm
+        it += 1
+        if res <= rtol:
+            break
+        z = _vcycle(ml, 0, r)
+        rz_new = _dot(r, z)
+        p *= rz_new / rz
+        p += z
+        rz = rz_new
+    if not np.isfinite(res) or res > rtol:
+        x2, it2, res2 = solve_spd(a, b, x if np.all(np.isfinite(x)) else x0, rtol, maxiter)
+        return x2, it + it2, res2
+    return x, it, float(res)

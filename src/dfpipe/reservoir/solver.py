@@ -57,6 +57,7 @@ class Settings:
     collision_coefficient: float = 0.2
     wall_min_distance: float = 0.25
     pressure_rtol: float = 1e-6
+    pressure_preconditioner: str = "amg"  # "amg" (pyamg Ruge-Stuben V-cycle, if installed) or "jacobi"
     viscosity_rtol: float = 1e-6
     max_iterations: int = 5000
     explicit_viscosity_limit: float = 0.2
@@ -276,7 +277,8 @@ class MPS:
         linear.wall_pressure_source(self.gravity, c.sums, self.coef, unknown, b)
         a = linear.pressure_matrix(nl, self.re_lap, unknown, inner.size, self.rho, self.coef,
                                    s.compressibility / dt**2, ref.n0_lap if s.surface_ghosts else 0.0, c.sums)
-        x, it, res = linear.solve_spd(a, b, self.p[inner], s.pressure_rtol, s.max_iterations)
+        solve = linear.solve_spd_amg if s.pressure_preconditioner == "amg" else linear.solve_spd
+        x, it, res = solve(a, b, self.p[inner], s.pressure_rtol, s.max_iterations)
         if res > 10 * s.pressure_rtol:
             raise SolverError(f"pressure solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
         self.p[:] = 0.0
