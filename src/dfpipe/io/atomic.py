@@ -36,3 +36,14 @@ def atomic_path(path: str | os.PathLike, suffix: str | None = None) -> Iterator[
 def write_text_atomic(path: str | os.PathLike, text: str) -> None:
     with atomic_path(path) as tmp:
         tmp.write_text(text, encoding="utf-8")
+
+
+def save_figure(fig, path: str | os.PathLike, dpi: int = 110, close: bool = True, **kwargs) -> Path:
+    """Write a matplotlib figure as PNG atomically (and close it unless asked not to)."""
+    with atomic_path(path) as tmp:
+        fig.savefig(tmp, format="png", dpi=dpi, **kwargs)
+    if close:
+        import matplotlib.pyplot as plt
+
+        plt.close(fig)
+    return Path(path)

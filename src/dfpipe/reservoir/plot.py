@@ -11,7 +11,7 @@ def snapshot_png(ds, path) -> None:
     matplotlib.use("Agg")
     import matplotlib.pyplot as plt
 
-    from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.atomic import save_figure
 
     times = ds["snapshot_time"].values if "snapshot_time" in ds else np.array([])
     picks = np.unique(np.linspace(0, len(times) - 1, min(4, len(times))).round().astype(int)) if len(times) else []
@@ -42,6 +42,4 @@ def snapshot_png(ds, path) -> None:
     fig.suptitle(f"tau_B = {ds.attrs['tau_B']:g} Pa, eta_B = {ds.attrs['eta_B']:g} Pa s, "
                  f"theta = {ds.attrs['slope_deg']:g} deg, h = {ds.attrs['water_level']:g} m; "
                  f"C_cap = {float(ds['capture_rate']):.3f}, C_cap^df = {float(ds['capture_rate_debris']):.3f}", fontsize=9)
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, dpi=110, format="png")
-    plt.close(fig)
+    save_figure(fig, path)

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from dfpipe.io.atomic import atomic_path
+from dfpipe.io.atomic import save_figure
 from dfpipe.rheology import couette
 from dfpipe.rheology.models import MODELS
 from dfpipe.rheology.presets import bingham_preset
@@ -16,9 +16,7 @@ _STYLE = {"bingham": "-", "herschel_bulkley": "--", "power_law": ":", "casson": 
 
 
 def _save(fig, path: Path) -> Path:
-    with atomic_path(path) as tmp:
-        fig.savefig(tmp, format="png", dpi=120, bbox_inches="tight")
-    return path
+    return save_figure(fig, path, dpi=120, close=False, bbox_inches="tight")
 
 
 def _fines_colours(res) -> dict:

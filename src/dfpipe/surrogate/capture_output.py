@@ -72,7 +72,7 @@ def plot_capture(arrays: dict, summary: dict, outdir) -> list:
     import matplotlib.pyplot as plt
     from pathlib import Path
 
-    from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.atomic import save_figure
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -97,8 +97,6 @@ def plot_capture(arrays: dict, summary: dict, outdir) -> list:
                      f"finding: {summary['finding'][rate]['verdict']}", fontsize=9)
         fig.tight_layout()
         path = outdir / f"{rate}.png"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
-        plt.close(fig)
+        save_figure(fig, path)
         written.append(path)
     return written

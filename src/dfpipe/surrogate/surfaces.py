@@ -246,7 +246,7 @@ def plot_diagnostics(surfaces: dict, outdir) -> list:
     import matplotlib.pyplot as plt
     from pathlib import Path
 
-    from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.atomic import save_figure
 
     outdir = Path(outdir)
     outdir.mkdir(parents=True, exist_ok=True)
@@ -273,8 +273,6 @@ def plot_diagnostics(surfaces: dict, outdir) -> list:
         fig.suptitle(rec["description"], fontsize=9)
         fig.tight_layout()
         path = outdir / f"surface_{name}.png"
-        with atomic_path(path) as tmp:
-            fig.savefig(tmp, dpi=110, format="png")
-        plt.close(fig)
+        save_figure(fig, path)
         written.append(path)
     return written
