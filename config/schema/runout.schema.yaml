@@ -125,7 +125,23 @@ properties:
         minimum: 0.8
         maximum: 3.0
         default: 1.3
-        description: Smoothing length ell = factor * sqrt(V / d) (kernel support 2 ell).
+        description: >
+          Smoothing length ell = factor * sqrt(V / d) (kernel support 2 ell), V the particle's
+          own volume or the local mean volume (smoothing_length_from).
+      smoothing_length_from:
+        enum: [own_volume, number_density]
+        default: own_volume
+        description: >
+          own_volume: ell = factor sqrt(V_i / d_i) (Vacondio et al. 2012). number_density:
+          ell = factor / sqrt(n_i), n_i = sum_j W(r_ij, ell_i) the particles per unit area, i.e.
+          factor sqrt(Vbar / d) with Vbar the local mean volume, so split daughters of different
+          volume get kernels sized to the spacing (own_volume gives a half-volume particle 0.71
+          times its neighbours' ell: its depth came out 10-15 % low). AvaFrame's 22/21 deg dam
+          break, spacing 1 / 0.75 / 0.5 m: thickness L2 1.25 / 1.04 / 0.84 % against 1.69 /
+          1.97 / 1.66 % with own_volume. Its grad-h term pushes light particles next to heavy
+          ones (volume ratio capped at 16): at the shoreline of a still lake the largest
+          spurious speed is 8.8 % of the wave speed at 2 s against 4.3 % with own_volume, so
+          it is not the default.
       max_smoothing_ratio:
         type: number
         minimum: 1
@@ -163,6 +179,20 @@ properties:
           On an entraining bed it keeps the particle spacing as the volume grows (USGS flume:
           800 -> 9,476 particles instead of 1,810; eroded volume 10.756 instead of 8.857 m3)
           at about 4 times the run time (48.4 s instead of 12.2 s).
+      split_ahead_ratio:
+        type: number
+        minimum: 0
+        default: 1.05
+        description: >
+          Also split a particle in 2 (along its stretch direction, or its path where it has no
+          neighbours) once the area per particle its smoothing length says (ell^2 /
+          smoothing_factor^2) exceeds this multiple of both its value when the particle was
+          created and its cross-stretch spacing squared (0 = off). Catches front particles
+          that outrun their neighbours: their div u, and so their Lagrangian area, stop
+          growing, but their smoothing length does not. A resting release's edges and corners
+          keep their starting value and stay whole. AvaFrame's 22/21 deg dam break at 1 m
+          (min_split_volume_ratio 0.015): momentum L2 error 2.81 % against 4.26 % with 0, and the
+          1 %-front error -1.5 % against -13.1 %.
       min_split_volume_ratio:
         type: number
         minimum: 0

@@ -21,7 +21,7 @@ def _setup(seed, n=500, cell_factor=1.6):
     x, y = [a.ravel() for a in np.meshgrid(g, g)]
     x = x + rng.uniform(-0.3, 0.3, x.size) * s
     y = y + rng.uniform(-0.3, 0.3, y.size) * s
-    vol = 0.5 * s * s * rng.uniform(0.3, 3.0, x.size)
+    vol = 0.5 * s * s * np.exp(rng.uniform(np.log(0.05), np.log(3.0), x.size))  # ratios up to 60: the cap acts
     d = np.full(x.size, 0.5)
     ell = np.clip(ETA * np.sqrt(vol / d) * rng.uniform(0.5, 2.0, x.size), 0.3, 2.6)
     n = x.size
@@ -34,8 +34,9 @@ def _setup(seed, n=500, cell_factor=1.6):
     o = order.copy()
     ux, uy = rng.normal(0.0, 1.0, n), rng.normal(0.0, 1.0, n)
     pc, omega = rng.uniform(5.0, 10.0, n), rng.uniform(0.8, 1.2, n)
+    psi = rng.uniform(-0.2, 0.2, n) * vol
     snd = np.sqrt(pc * d)
-    arrays = [a[o].copy() for a in (x, y, vol, d, ell, ux, uy, pc, omega, snd)]
+    arrays = [a[o].copy() for a in (x, y, vol, d, ell, ux, uy, pc, omega, psi, snd)]
     return arrays, (xmin, ymin, cs, ncx, ncy, start)
 
 
@@ -45,33 +46,43 @@ def _wendland(r, ell):
     return sph.W_NORM / ell ** 2 * t ** 4 * (2.0 * q + 1.0), -5.0 * sph.W_NORM / ell ** 3 * q * t ** 3
 
 
+def _forces(x, y, ux, uy, vol, d, ell, pc, omega, psi, snd, alpha, grid):
+    xmin, ymin, cs, ncx, ncy, start = grid
+    n, nc = x.size, ncx * ncy
+    il, kf, pf, qf, iv = [np.zeros(n) for _ in range(5)]
+    acc, cmax, reach = np.zeros((n, 5)), np.zeros(nc), np.zeros(nc)
+    band = sph.force_setup(ell, vol, pc, omega, psi, start, ncx, ncy, cs, C, il, kf, pf, qf, iv, cmax, reach)
+    out = [np.zeros(n) for _ in range(6)]
+    sph.forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start,
+               reach, band, acc, *out)
+    return out
+
+
 @pytest.mark.parametrize("seed", [1, 2])
-def test_depth_summation_covers_every_neighbour(seed):
+@pytest.mark.parametrize("by_number", [False, True])
+def test_depth_summation_covers_every_neighbour(seed, by_number):
     (x, y, vol, d, ell, *_), (xmin, ymin, cs, ncx, ncy, start) = _setup(seed)
     n = x.size
-    resid, omega = np.zeros(n), np.zeros(n)
-    cap = 3.0  # no cap or floor active: ell follows d everywhere
+    resid, omega, psi = np.zeros(n), np.zeros(n), np.zeros(n)
+    cap = 3.0  # no cap or floor active: ell follows d (or n) everywhere
     sph.depth_solve(x, y, vol, d, ell, np.zeros(n), 0.0, n, ETA, cap, 1e-3, C, 60, 1e-13,
-                    xmin, ymin, cs, ncx, ncy, start, resid, omega)
-    li = np.minimum(ETA * np.sqrt(vol / d), cap)
-    assert np.allclose(li, ell, rtol=1e-14) and li.max() < cap and li.min() > 1e-3
+                    xmin, ymin, cs, ncx, ncy, start, resid, omega, psi, by_number)
+    assert ell.max() < cap and ell.min() > 1e-3
     r = np.hypot(x[:, None] - x[None, :], y[:, None] - y[None, :])
-    w, _ = _wendland(r, li[:, None])
+    w, _ = _wendland(r, ell[:, None])
     brute = (w * vol[None, :]).sum(axis=1)  # every pair, no cell list
     assert np.abs(brute - d).max() / d.max() < 1e-9
+    # the smoothing length's own rule, from the brute-force sums
+    rule = ETA / np.sqrt(w.sum(axis=1)) if by_number else ETA * np.sqrt(vol / brute)
+    assert np.allclose(rule, ell, rtol=1e-9)
 
 
 @pytest.mark.parametrize("seed, cell_factor", [(1, 1.6), (3, 0.7), (4, 3.0)])
 def test_force_pass_matches_all_pairs_and_conserves_momentum(seed, cell_factor):
-    (x, y, vol, d, ell, ux, uy, pc, omega, snd), (xmin, ymin, cs, ncx, ncy, start) = _setup(seed, cell_factor=cell_factor)
+    (x, y, vol, d, ell, ux, uy, pc, omega, psi, snd), (xmin, ymin, cs, ncx, ncy, start) = _setup(
+        seed, cell_factor=cell_factor)
     n = x.size
-    nc = ncx * ncy
-    il, kf, pf, acc = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros((n, 5))
-    cmax, reach = np.zeros(nc), np.zeros(nc)
-    band = sph.force_setup(ell, pc, omega, start, ncx, ncy, cs, C, il, kf, pf, cmax, reach)
-    out = [np.zeros(n) for _ in range(6)]
-    sph.forces(x, y, ux, uy, vol, d, ell, il, kf, pf, snd, n, ALPHA, xmin, ymin, cs, ncx, ncy, start, reach,
-               band, acc, *out)
+    out = _forces(x, y, ux, uy, vol, d, ell, pc, omega, psi, snd, ALPHA, (xmin, ymin, cs, ncx, ncy, start))
     fx, fy, div, sxx, syy, sxy = out
 
     dx, dy = x[:, None] - x[None, :], y[:, None] - y[None, :]
@@ -84,7 +95,11 @@ def test_force_pass_matches_all_pairs_and_conserves_momentum(seed, cell_factor):
     lbar = 0.5 * (ell[:, None] + ell[None, :])
     mu = lbar * vdr / (r ** 2 + 0.01 * lbar ** 2)
     visc = -ALPHA * (snd[:, None] + snd[None, :]) * mu / (d[:, None] + d[None, :])
-    press = 0.5 * ((pc / omega)[:, None] * dwi + (pc / omega)[None, :] * dwj) / r
+    # the psi cross terms with the volume ratio capped (sph.PSI_VOLUME_RATIO)
+    vi, vj, cap = vol[:, None], vol[None, :], sph.PSI_VOLUME_RATIO
+    press = 0.5 * ((pc / omega)[:, None] * dwi + (pc / omega)[None, :] * dwj
+                   + (pc * psi)[:, None] * np.minimum(1 / vj, cap / vi) * dwi
+                   + (pc * psi)[None, :] * np.minimum(1 / vi, cap / vj) * dwj) / r
     f = press + visc * 0.5 * (dwi + dwj) / r
     np.fill_diagonal(f, 0.0)
     ref_fx = -(vol[None, :] * f * dx).sum(axis=1)
@@ -103,3 +118,49 @@ def test_force_pass_matches_all_pairs_and_conserves_momentum(seed, cell_factor):
     # pairwise antisymmetric: the total horizontal momentum change sum V f vanishes to round-off
     assert abs((vol * fx).sum()) < 1e-12 * (vol * np.abs(fx)).sum()
     assert abs((vol * fy).sum()) < 1e-12 * (vol * np.abs(fy)).sum()
+
+
+@pytest.mark.parametrize("by_number", [False, True])
+def test_pressure_force_is_the_gradient_of_the_potential_energy(by_number):
+    """The pressure force is variational: V_i f_i = -dE/dx_i with E = sum_k V_k pc d_k / 2 (pc
+    uniform), the depths re-solved after each displacement (central differences). This checks
+    the grad-h terms of both smoothing-length rules (1/Omega, psi) independently of their
+    formulas; particle volumes differ by up to 4 times, as after splits."""
+    rng = np.random.default_rng(7)
+    s = 0.5
+    g = np.arange(10) * s
+    x, y = [a.ravel() + rng.uniform(-0.2, 0.2, a.size) * s for a in np.meshgrid(g, g)]
+    n = x.size
+    vol = 0.5 * s * s * rng.uniform(0.5, 2.0, n)
+    cs = 2.0
+    xmin, ymin = x.min() - 1e-3, y.min() - 1e-3
+    ncx, ncy = int((x.max() - xmin) / cs) + 1, int((y.max() - ymin) / cs) + 1
+    start, fill = np.zeros(ncx * ncy + 1, np.int64), np.zeros(ncx * ncy, np.int64)
+    cid, order = np.zeros(n, np.int64), np.zeros(n, np.int64)
+    sph.cell_sort(x, y, n, np.ones(n, bool), xmin, ymin, 1.0 / cs, ncx, ncy, start, cid, order, fill)
+    x, y, vol = x[order].copy(), y[order].copy(), vol[order].copy()
+    grid = (xmin, ymin, cs, ncx, ncy, start)
+    pc = 9.0
+
+    def solve(xx, yy):
+        d, ell = np.full(n, 0.5), np.full(n, ETA * s)
+        omega, psi = np.zeros(n), np.zeros(n)
+        sph.depth_solve(xx, yy, vol, d, ell, np.zeros(n), 0.0, n, ETA, 20.0 * s, 1e-3, C, 200, 1e-15,
+                        xmin, ymin, cs, ncx, ncy, start, np.zeros(n), omega, psi, by_number)
+        return d, ell, omega, psi
+
+    d, ell, omega, psi = solve(x, y)
+    assert ell.max() < 20.0 * s  # no cap active: the grad-h terms are all there
+    zero = np.zeros(n)
+    fx, fy, *_ = _forces(x, y, zero, zero, vol, d, ell, np.full(n, pc), omega, psi, zero, 0.0, grid)
+    eps = 1e-6
+    scale = np.abs(vol * fx).max()
+    for k in (0, 37, 55, 99):
+        for f, arr in ((fx, x), (fy, y)):
+            grad = []
+            for sign in (1.0, -1.0):
+                moved = arr.copy()
+                moved[k] += sign * eps
+                dd = solve(moved, y)[0] if arr is x else solve(x, moved)[0]
+                grad.append(0.5 * pc * (vol * dd).sum())
+            assert vol[k] * f[k] == pytest.approx(-(grad[0] - grad[1]) / (2 * eps), abs=1e-5 * scale)

@@ -10,7 +10,7 @@ import pytest
 from dfpipe.runout import sph
 
 
-def _depths(ell_floor, gap=1e-4):
+def _depths(ell_floor, gap=1e-4, by_number=False):
     s, d0, eta = 0.1, 0.3, 1.3
     g = (np.arange(15) - 7) * s
     x, y = [a.ravel() for a in np.meshgrid(g, g)]
@@ -31,17 +31,18 @@ def _depths(ell_floor, gap=1e-4):
     o = order[:m]
     x, y, vol = x[o].copy(), y[o].copy(), vol[o].copy()
     d, ell = np.full(n, d0), np.full(n, ell0)
-    resid, omega = np.zeros(n), np.zeros(n)
+    resid, omega, psi = np.zeros(n), np.zeros(n), np.zeros(n)
     for _ in range(30):
         sph.depth_solve(x, y, vol, d, ell, np.zeros(n), 0.0, n, eta, 2.0 * ell0, ell_floor * ell0, 1.0, 20, 1e-10,
-                        xmin, ymin, cs, ncx, ncy, start, resid, omega)
+                        xmin, ymin, cs, ncx, ncy, start, resid, omega, psi, by_number)
     light = int(np.flatnonzero(o == n - 1)[0])
     far = int(np.flatnonzero(o == 0)[0])  # a lattice corner, untouched by the pair
     return d, ell, light, far, ell0, d0
 
 
-def test_floor_keeps_the_squeezed_particle_finite_and_near_its_neighbours_depth():
-    d, ell, light, _, ell0, d0 = _depths(0.5)
+@pytest.mark.parametrize("by_number", [False, True])
+def test_floor_keeps_the_squeezed_particle_finite_and_near_its_neighbours_depth(by_number):
+    d, ell, light, _, ell0, d0 = _depths(0.5, by_number=by_number)
     assert ell[light] >= 0.5 * ell0 * (1 - 1e-12)
     # the pair holds 5 lattice volumes: its depth is bounded by their kernel peak at the floor
     bound = 5.0 * d0 * (0.1 ** 2) * sph.W_NORM / (0.5 * ell0) ** 2 + 2.0 * d0
@@ -84,7 +85,7 @@ def test_lattice_scale_gives_a_uniform_layer_its_own_depth():
         vol = np.full(n, d0 * s * s)
         d, ell = np.full(n, d0), np.full(n, ell0)
         sph.depth_solve(x, y, vol, d, ell, np.zeros(n), 0.0, n, eta, 2.0 * ell0, 0.5 * ell0, scale, 20, 1e-12,
-                        xmin, ymin, cs, ncx, ncy, start, np.zeros(n), np.zeros(n))
+                        xmin, ymin, cs, ncx, ncy, start, np.zeros(n), np.zeros(n), np.zeros(n), False)
         out[scale] = d[centre]
     plain, scaled = out.values()
     assert scaled == pytest.approx(d0, rel=1e-9)

@@ -23,11 +23,13 @@ class Params:
     spacing: float | None
     target_count: int
     eta: float
+    ell_by_number: bool
     ell_ratio: float
     ell_floor_ratio: float
     split_volume_ratio: float
     split_area_ratio: float
     split_stretch_ratio: float
+    split_ahead_ratio: float
     min_split_volume_ratio: float
     max_particles: int
     end_time: float
@@ -109,8 +111,10 @@ def from_scene(scene: dict) -> Params:
     p = Params(
         rho=ro["density"], g=ro["gravity"], model=model, p0=float(p0), p1=float(p1),
         k_expand=k_expand, k_compress=k_compress, spacing=pa.get("spacing"), target_count=pa["target_count"], eta=pa["smoothing_factor"],
+        ell_by_number=pa["smoothing_length_from"] == "number_density",
         ell_ratio=pa["max_smoothing_ratio"], ell_floor_ratio=pa["min_smoothing_ratio"], split_volume_ratio=pa["split_volume_ratio"],
         split_area_ratio=pa["split_area_ratio"], split_stretch_ratio=pa["split_stretch_ratio"],
+        split_ahead_ratio=pa["split_ahead_ratio"],
         min_split_volume_ratio=pa["min_split_volume_ratio"], max_particles=pa["max_particles"],
         end_time=ti["end_time"], output_interval=ti["output_interval"], cfl=ti["cfl"], max_dt=ti["max_dt"],
         max_steps=ti["max_steps"], stop_enabled=st["enabled"], stop_ratio=st["kinetic_energy_ratio"],

@@ -14,8 +14,10 @@ from dfpipe.runout.dispatch import particle_loop
 # the direction the particle is stretched in (both drive splitting along the stretch)
 # VREF: the particle's volume at its creation (seeding or split), the reference of the
 # entrainment split threshold
-X, Y, UX, UY, UZ, VOL, D, ELL, DIV, AREA, PERP, VREF = range(12)
-NFIELD = 12
+# LAREA: the area per particle its smoothing length gave (ell^2 / eta^2) right after its
+# creation (< 0 until the first depth pass sets it), the reference of the isolation test
+X, Y, UX, UY, UZ, VOL, D, ELL, DIV, AREA, PERP, VREF, LAREA = range(13)
+NFIELD = 13
 
 
 def seed(release: np.ndarray, valid: np.ndarray, nz_cell: np.ndarray, x: np.ndarray, y: np.ndarray,
@@ -70,31 +72,59 @@ def keep_inside(x, y, vol, n, x0, y0, dx, dy, nxg, nyg, valid, keep):
 
 
 @nb.njit(inline="always")
-def _wants(state, i, v_split, v_mean, a_split, stretch, v_min):
+def _area(state, i, inv_eta2):
+    """Area for the stretch split: the Lagrangian one, or that of ell where it is larger."""
+    return max(state[AREA, i], state[ELL, i] * state[ELL, i] * inv_eta2)
+
+
+@nb.njit(inline="always")
+def _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead):
     """0: keep; 4: grown by entrainment (volume, v_split times its own initial volume) or
-    area; 2: stretched in one direction. A volume split also needs v_split times the mean
-    initial volume v_mean, and no split goes below v_min: thin particles entrain fast relative
-    to their volume and splitting them cascades into a stiff, unstable swarm."""
+    area; 2: stretched in one direction, or running ahead of its neighbours. A volume split
+    also needs v_split times the mean initial volume v_mean, and no split goes below v_min:
+    thin particles entrain fast relative to their volume and splitting them cascades into a
+    stiff, unstable swarm.
+
+    Running ahead: the area per particle that ell says (ell^2 / eta^2, i.e. 1 / n or V / d)
+    grew past ``ahead`` times what it was at the particle's creation (LAREA) and its
+    cross-stretch spacing squared. A front
+    particle that outruns its neighbours sees ever fewer of them: its div u, and so its
+    Lagrangian area, stop growing, but its ell does not. The reference is its own starting
+    value, not the lattice's, because edges and corners of a resting release start with
+    1.35 and 2.06 lattice areas (ell 1.16 and 1.44 times the interior's) and must stay whole."""
     v = state[VOL, i]
     if v < 4.0 * v_min:
         return 0
     if v > v_split * max(state[VREF, i], v_mean) or (a_split > 0.0 and v / state[D, i] > a_split):
         return 4
-    if stretch > 0.0 and v > v_min and state[AREA, i] > stretch * state[PERP, i] ** 2:
-        return 2
+    if stretch > 0.0 and v > v_min:
+        p2 = state[PERP, i] ** 2
+        if state[AREA, i] > stretch * p2:
+            return 2
+        ref = state[LAREA, i]
+        if ahead > 0.0 and ref > 0.0 and state[ELL, i] * state[ELL, i] * inv_eta2 > ahead * max(ref, p2):
+            return 2
     return 0
 
 
+@particle_loop()
+def set_reference_area(larea, ell, n, inv_eta2):
+    """LAREA of the particles created since the last depth pass (marked < 0)."""
+    for i in nb.prange(n):
+        if larea[i] < 0.0:
+            larea[i] = ell[i] * ell[i] * inv_eta2
+
+
 @nb.njit(cache=True)
-def count_splits(state, n, v_split, v_mean, a_split, stretch, v_min):
+def count_splits(state, n, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead):
     c = 0
     for i in range(n):
-        c += _wants(state, i, v_split, v_mean, a_split, stretch, v_min) > 0
+        c += _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead) > 0
     return c
 
 
 @nb.njit(cache=True)
-def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cell, no_split, limit):
+def split(state, n, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead, sxx, syy, sxy, cell, no_split, limit):
     """Split particles that grew too large (volume or area past their thresholds) into 4 of
     a quarter volume on a square of half their size, and particles stretched to an aspect
     ratio past ``stretch`` into 2 along the stretch direction (largest eigenvector of the
@@ -104,7 +134,7 @@ def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cel
     Returns the new particle count (at most ``limit``)."""
     m = n
     for i in range(n):
-        kind = _wants(state, i, v_split, v_mean, a_split, stretch, v_min)
+        kind = _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead)
         if kind == 0 or no_split[cell[i]] > 0:
             continue
         if m + kind - 1 > limit:
@@ -123,14 +153,18 @@ def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cel
                 state[Y, t] = yi + (off if k < 2 else -off)
                 state[VOL, t] = 0.25 * v
                 state[VREF, t] = 0.25 * v
+                state[LAREA, t] = -1.0
                 state[ELL, t] = ell
                 state[AREA, t] = 0.25 * state[AREA, i] if k > 0 else state[AREA, t]
                 state[PERP, t] = 0.5 * state[PERP, i] if k > 0 else state[PERP, t]
             state[AREA, i] *= 0.25
             state[PERP, i] *= 0.5
         else:
-            ang = 0.5 * math.atan2(2.0 * sxy[i], sxx[i] - syy[i])
-            off = 0.25 * state[AREA, i] / state[PERP, i]
+            if sxx[i] * sxx[i] + syy[i] * syy[i] + 2.0 * sxy[i] * sxy[i] > 0.0:
+                ang = 0.5 * math.atan2(2.0 * sxy[i], sxx[i] - syy[i])
+            else:  # no neighbour, no strain rate: along the path
+                ang = math.atan2(state[UY, i], state[UX, i])
+            off = 0.25 * _area(state, i, inv_eta2) / state[PERP, i]
             ex, ey = off * math.cos(ang), off * math.sin(ang)
             t = m
             state[X, i], state[Y, i] = xi + ex, yi + ey
@@ -146,6 +180,7 @@ def split(state, n, v_split, v_mean, a_split, stretch, v_min, sxx, syy, sxy, cel
             for q in (i, t):
                 state[VOL, q] = 0.5 * v
                 state[VREF, q] = 0.5 * v
+                state[LAREA, q] = -1.0
                 state[AREA, q] = 0.5 * state[AREA, q] if q == t else state[AREA, q]
                 state[ELL, q] = state[ELL, q] * 0.7071067811865476
             state[AREA, i] *= 0.5

@@ -19,7 +19,7 @@ import numpy as np
 from dfpipe.errors import SolverError
 from dfpipe.runout import bed, maps, particles, physics, sph
 from dfpipe.runout.dispatch import particle_loop, use_parallel
-from dfpipe.runout.particles import AREA, D, DIV, ELL, NFIELD, PERP, UX, UY, UZ, VOL, VREF, X, Y
+from dfpipe.runout.particles import AREA, D, DIV, ELL, LAREA, NFIELD, PERP, UX, UY, UZ, VOL, VREF, X, Y
 from dfpipe.runout.params import Params
 
 
@@ -83,7 +83,7 @@ class Buffers:
     """Particle arrays with spare capacity; two state copies for the cell-order permutation."""
 
     TEMP = ("b", "bx", "by", "nz", "gn", "h", "k", "pc", "snd", "fx", "fy", "rate", "resid",
-            "demand", "xold", "yold", "speed", "omega", "sxx", "syy", "sxy", "il", "kf", "pf")
+            "demand", "xold", "yold", "speed", "omega", "psi", "sxx", "syy", "sxy", "il", "kf", "pf", "qf", "iv")
 
     def __init__(self, cap: int):
         self.cap = cap
@@ -164,6 +164,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
     s[AREA, :n] = spacing * spacing
     s[PERP, :n] = spacing
     s[VREF, :n] = pv
+    s[LAREA, :n] = -1.0
     ell_cap = p.ell_ratio * ell0
     v_split = p.split_volume_ratio
     v_mean = float(pv.mean())
@@ -172,6 +173,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
 
     entrain = erodible is not None and p.bed_tan_phi is not None
     stretch = p.split_stretch_ratio
+    inv_eta2 = 1.0 / (p.eta * p.eta)  # ell^2 / eta^2: the area per particle (stretch test)
     ell_floor = p.ell_floor_ratio * ell0
     wscale = sph.lattice_scale(p.eta)
     left = (np.where(valid, erodible, 0.0) * area).ravel().astype(np.float64) if entrain else np.zeros(nx * ny)
@@ -282,7 +284,8 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         ell_lim = min(ell_cap, 1.1 * ellmax)
         sph.depth_solve(s[X], s[Y], s[VOL], s[D], s[ELL], s[DIV], 0.0 if first else dt, n, p.eta, ell_lim, ell_floor,
                         wscale, 20 if first else p.n_iter, p.tol, xmin, ymin, cs, ncx, ncy, buf.start, buf.resid,
-                        buf.omega)
+                        buf.omega, buf.psi, p.ell_by_number)
+        particles.set_reference_area(s[LAREA], s[ELL], n, inv_eta2)
         physics.pressure_coefficients(s[D], buf.nz, buf.gn, s[DIV], n, p.k_expand, p.k_compress,
                                       buf.pc, buf.snd, buf.h, buf.k)
         if first:
@@ -295,9 +298,10 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         # 4. forces, then the time step (CFL and force limit)
         if loop_t0 is not None:
             loop_psteps += n
-        band = sph.force_setup(s[ELL], buf.pc, buf.omega, buf.start, ncx, ncy, cs, wscale, buf.il, buf.kf,
-                               buf.pf, buf.cmax, buf.reach)
-        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.il, buf.kf, buf.pf, buf.snd, n, p.alpha,
+        band = sph.force_setup(s[ELL], s[VOL], buf.pc, buf.omega, buf.psi, buf.start, ncx, ncy, cs, wscale, buf.il,
+                               buf.kf, buf.pf, buf.qf, buf.iv, buf.cmax, buf.reach)
+        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.il, buf.kf, buf.pf, buf.qf, buf.iv, buf.snd, n,
+                   p.alpha,
                    xmin, ymin, cs, ncx, ncy, buf.start, buf.reach, band, buf.acc, buf.fx, buf.fy, s[DIV],
                    buf.sxx, buf.syy, buf.sxy)
         physics.max_rate(s[UX], s[UY], s[UZ], s[ELL], buf.snd, buf.fx, buf.fy, n, buf.rate)
@@ -335,12 +339,14 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             maps.gauge_crossings(buf.xold, buf.yold, s[X], s[Y], s[VOL], buf.cell, n, cross_mask, segs, gauge_flux)
         particles.stretch_area(s[AREA], s[DIV], n, dt)
         if entrain or a_split > 0 or stretch > 0:
-            c = particles.count_splits(s, n, v_split, v_mean, a_split, stretch, v_min_stretch)
+            c = particles.count_splits(s, n, v_split, v_mean, a_split, stretch, v_min_stretch, inv_eta2,
+                                       p.split_ahead_ratio)
             if c and n < p.max_particles:
                 if n + 3 * c > buf.cap:
                     buf.grow(max(2 * buf.cap, n + 3 * c + 1024))
                     s = buf.state
-                n = particles.split(s, n, v_split, v_mean, a_split, stretch, v_min_stretch,
+                n = particles.split(s, n, v_split, v_mean, a_split, stretch, v_min_stretch, inv_eta2,
+                                    p.split_ahead_ratio,
                                     buf.sxx, buf.syy, buf.sxy, buf.cell, cross_mask,
                                     min(p.max_particles, buf.cap))
         t = t_next if hit else t + dt

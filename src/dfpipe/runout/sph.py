@@ -25,6 +25,14 @@ import numpy as np
 from dfpipe.runout.dispatch import particle_loop
 
 W_NORM = 7.0 / (4.0 * math.pi)  # 2-D Wendland C2 with support 2 ell
+# The grad-h cross term of number-density smoothing lengths acts on particle i with weight
+# V_j psi_j / V_i: a light particle next to a heavy one is pushed by the heavy one's ell change
+# scaled by their volume ratio. Capped at this ratio: the dam break's split hierarchy stays
+# within it (results identical to no cap), while at the rim of a resting cone, where a
+# particle of 1.2e-6 m3 sits next to ones of 4.2e-3 m3, four particles otherwise moved at up
+# to 0.12 m/s against a basal friction they should not overcome
+# (tests/physics/test_runout_entrainment.py, near-zero speed).
+PSI_VOLUME_RATIO = 16.0
 
 
 @nb.njit(inline="always", fastmath=True)
@@ -129,10 +137,10 @@ def gather(src, dst, order, m):
 
 
 @particle_loop()
-def _cell_pass(ell, pc, omega, start, ncx, ncy, wscale, il, kf, pf, cmax):
+def _cell_pass(ell, vol, pc, omega, psi, start, ncx, ncy, wscale, il, kf, pf, qf, iv, cmax):
     """Per-particle factors of the force pass (il = 1 / ell; dW/dr / r = kf t^3 with
-    t = 1 - r il / 2, kf = -5 c W_NORM il^4 (c = wscale); pf = kf pc / Omega, so the pair loop
-    needs no division) and the largest ell of each cell."""
+    t = 1 - r il / 2, kf = -5 c W_NORM il^4 (c = wscale); pf = kf pc / Omega, qf = kf pc psi,
+    iv = 1 / V, so the pair loop needs no division) and the largest ell of each cell."""
     for gy in nb.prange(ncy):
         for c in range(gy * ncx, (gy + 1) * ncx):
             v = 0.0
@@ -145,6 +153,8 @@ def _cell_pass(ell, pc, omega, start, ncx, ncy, wscale, il, kf, pf, cmax):
                 il[j] = inv
                 kf[j] = k
                 pf[j] = k * pc[j] / omega[j]
+                qf[j] = k * pc[j] * psi[j]
+                iv[j] = 1.0 / vol[j]
             cmax[c] = v
 
 
@@ -169,11 +179,11 @@ def _reach(cmax, start, ncx, ncy, cs, k, reach):
             reach[c] = v
 
 
-def force_setup(ell, pc, omega, start, ncx, ncy, cs, wscale, il, kf, pf, cmax, reach):
-    """Everything the force pass needs besides the state: il, kf, pf (``_cell_pass``) and
+def force_setup(ell, vol, pc, omega, psi, start, ncx, ncy, cs, wscale, il, kf, pf, qf, iv, cmax, reach):
+    """Everything the force pass needs besides the state: il, kf, pf, qf, iv (``_cell_pass``) and
     reach[c] (``_reach``), an upper bound of ell_j over the particles j whose support
     2 ell_j covers a point of cell c. Returns the band height (cell rows) of the force pass."""
-    _cell_pass(ell, pc, omega, start, ncx, ncy, wscale, il, kf, pf, cmax)
+    _cell_pass(ell, vol, pc, omega, psi, start, ncx, ncy, wscale, il, kf, pf, qf, iv, cmax)
     nc = ncx * ncy
     k = math.ceil(2.0 * float(cmax[:nc].max()) / cs)
     _reach(cmax, start, ncx, ncy, cs, k, reach)
@@ -183,32 +193,48 @@ def force_setup(ell, pc, omega, start, ncx, ncy, cs, wscale, il, kf, pf, cmax, r
 # ---------------------------------------------------------------- depth pass
 @particle_loop()
 def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, n_iter, tol, xmin, ymin, cs, ncx,
-                ncy, start, resid, omega):
-    """Newton iteration on R(d) = d - sum_j V_j W(r_ij, ell_i(d)), ell_i = eta sqrt(V_i / d_i),
-    started from the continuity prediction d exp(-div dt) (Dd/Dt = -d div u; dt = 0: from d).
+                ncy, start, resid, omega, psi, by_number):
+    """Depth d_i = sum_j V_j W(r_ij, ell_i) and smoothing length ell_i, by a Newton iteration
+    per particle (R_i depends on ell_i alone: the sums take the neighbours' volumes and
+    positions, not their depths), started from the continuity prediction (Dd/Dt = -d div u;
+    dt = 0: from the stored values). It runs while the particle's neighbours are in cache:
+    up to n_iter steps, stopping after the step whose starting residual is below tol.
 
-    R_i depends on d_i alone (the summation takes the neighbours' volumes and positions,
-    not their depths), so each particle iterates on its own, while its neighbours are in
-    cache: up to n_iter steps, stopping after the step whose starting residual |R|/d is
-    below tol. The smoothing length follows the particle's *current* volume (so it stays
-    right when entrainment adds volume). Updates d and ell in place; resid gets the last
-    starting |R|/d and omega the grad-h factor Omega = -sum V r dW/dr / (2 d) (1 for a
-    uniform layer, 1 where ell is capped or floored and so does not follow d). The floor stops
-    a squeezed particle from collapsing onto its own kernel peak (ell -> 0, d -> infinity).
+    by_number False: ell_i = eta sqrt(V_i / d_i) (Vacondio et al. 2012), iterating on
+    R(d) = d - sum V W; omega = Omega = -sum V r dW/dr / (2 d), psi = 0.
+    by_number True: ell_i = eta / sqrt(n_i) from the number density n_i = sum_j W(r_ij, ell_i),
+    iterating on R(n) = n - sum W: ell follows the local spacing, so it is eta sqrt(Vbar / d)
+    with Vbar = d / n the *local mean* volume. Where split daughters of different volume mix,
+    the own-volume ell makes a light particle's kernel too narrow for its neighbours (depth
+    10-15 % low) and a heavy one's too wide. omega = 1 and psi = (dd/d ell)(d ell/dn) /
+    (1 - (d ell/dn)(dn/d ell)), the grad-h term of this choice (forces doc); d and ell are those
+    of the last iterate, so they agree exactly.
+    Both follow the particle's *current* volume (entrainment). Omega and 1 - dn/... are bounded
+    to [0.5, 2] (right after a split the iteration is not converged); where ell is capped or
+    floored it does not follow d or n, and the grad-h terms vanish. The floor stops a squeezed
+    particle from collapsing onto its own kernel peak (ell -> 0, d -> infinity).
     """
     inv_cs = 1.0 / cs
     for i in nb.prange(n):
         xi = x[i]
         yi = y[i]
         vi = vol[i]
-        di = d[i] * math.exp(-min(max(div[i] * dt, -0.5), 0.5))
+        shrink = math.exp(-min(max(div[i] * dt, -0.5), 0.5))
+        zi = (eta / ell[i]) ** 2 * shrink if by_number else d[i] * shrink
+        li = ell[i]
+        s = a = s2 = a2 = 0.0
+        capped = False
+        r_rel = 0.0
+        om = 1.0
         for _ in range(n_iter):
-            li = min(max(eta * math.sqrt(vi / di), ell_floor), ell_cap)
+            li = min(max(eta / math.sqrt(zi) if by_number else eta * math.sqrt(vi / zi), ell_floor), ell_cap)
             capped = li >= ell_cap or li <= ell_floor
             inv_l = 1.0 / li
             sup2 = 4.0 * li * li
-            s = 0.0
+            s = 0.0  # sum V w
             s2 = 0.0  # sum V (2 w + r w_r), in units of W_NORM / l^2
+            a = 0.0  # the same without V (number density)
+            a2 = 0.0
             gy0, gy1 = _row_limits(yi, 2.0 * li, ymin, inv_cs, ncy)
             for gy in range(gy0, gy1 + 1):
                 j0, j1 = _row_span(xi, yi, 2.0 * li, gy, xmin, ymin, cs, inv_cs, ncx, start)
@@ -221,34 +247,43 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
                         t = 1.0 - 0.5 * q
                         t3 = t * t * t
                         w = t3 * t * (2.0 * q + 1.0)
-                        s += vol[j] * w
-                        s2 += vol[j] * (2.0 * w - 5.0 * q * q * t3)
+                        w2 = 2.0 * w - 5.0 * q * q * t3
+                        vj = vol[j]
+                        s += vj * w
+                        s2 += vj * w2
+                        a += w
+                        a2 += w2
             norm = wscale * W_NORM * inv_l * inv_l
             s *= norm
             s2 *= norm
-            res = di - s
-            dres = 1.0 if capped else 1.0 - s2 / (2.0 * di)
-            if dres > 0.2:
-                dn = di - res / dres
-            else:
-                dn = s  # fixed point where Newton's slope is unreliable
-            dn = min(max(dn, 0.5 * di), 2.0 * di)
-            r_rel = abs(res) / di
-            # bounded: right after a split the iteration is not converged and Omega can be far off
-            om = 1.0 if capped else min(max((2.0 * s - s2) / (2.0 * di), 0.5), 2.0)
-            di = dn
+            a *= norm
+            a2 *= norm
+            zs, z2 = (a, a2) if by_number else (s, s2)
+            res = zi - zs
+            dres = 1.0 if capped else 1.0 - z2 / (2.0 * zi)
+            zn = zi - res / dres if dres > 0.2 else zs  # fixed point where Newton's slope is unreliable
+            r_rel = abs(res) / zi
+            om = 1.0 if capped else min(max((2.0 * s - s2) / (2.0 * zi), 0.5), 2.0)
+            zi = min(max(zn, 0.5 * zi), 2.0 * zi)
             if r_rel < tol:
                 break
         resid[i] = r_rel
-        omega[i] = om
-        d[i] = di
-        ell[i] = min(max(eta * math.sqrt(vi / di), ell_floor), ell_cap)
+        if by_number:
+            d[i] = s
+            ell[i] = li
+            omega[i] = 1.0
+            psi[i] = 0.0 if capped else s2 / (2.0 * a) / min(max(1.0 - a2 / (2.0 * a), 0.5), 2.0)
+        else:
+            omega[i] = om
+            psi[i] = 0.0
+            d[i] = zi
+            ell[i] = min(max(eta * math.sqrt(vi / zi), ell_floor), ell_cap)
 
 
 # ---------------------------------------------------------------- force pass
 @nb.njit(inline="always", fastmath=True)
-def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, snd, alpha, xmin, ymin, cs, inv_cs, ncx, ncy, start,
-              reach, acc):
+def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin, ymin, cs, inv_cs, ncx, ncy,
+              start, reach, acc):
     """All pairs (i, j > i): each pair once, its terms added to both particles' rows of acc
     (fx, fy, and the strain sums xx, yy, xy: one cache line per particle to update)."""
     xi = x[i]
@@ -257,6 +292,8 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, snd, alpha, xmin, ymin, 
     inv_li = il[i]
     kfi = kf[i]
     pfi = pf[i]
+    qfi = qf[i]
+    ivi = iv[i]
     sndi = snd[i]
     di = d[i]
     uxi = ux[i]
@@ -292,7 +329,10 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, snd, alpha, xmin, ymin, 
                 vdr = min(dux * dx + duy * dy, 0.0)  # viscosity only between approaching particles
                 lbar = 0.5 * (li + lj)
                 mu = lbar * vdr / ((r2 + 0.01 * lbar * lbar) * (di + d[j]))
-                f = 0.5 * (pfi * t3i + pf[j] * t3j) - 0.5 * alpha * (sndi + snd[j]) * mu * (gi + gj)
+                ivj = iv[j]
+                f = (0.5 * ((pfi + qfi * min(ivj, PSI_VOLUME_RATIO * ivi)) * t3i
+                            + (pf[j] + qf[j] * min(ivi, PSI_VOLUME_RATIO * ivj)) * t3j)
+                     - 0.5 * alpha * (sndi + snd[j]) * mu * (gi + gj))
                 fdx = f * dx
                 fdy = f * dy
                 vj = vol[j]
@@ -319,13 +359,18 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, snd, alpha, xmin, ymin, 
 
 
 @particle_loop()
-def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start, reach, band,
-           acc, fx, fy, div, sxx, syy, sxy):
+def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start, reach,
+           band, acc, fx, fy, div, sxx, syy, sxy):
     """Horizontal pressure + viscosity force per unit mass, and velocity divergence.
 
-    f_i = -sum_j V_j [ pc_i/(2 Omega_i) grad W(ell_i) + pc_j/(2 Omega_j) grad W(ell_j) + Pi_ij grad W_mean ],
-    the variational form with variable smoothing length (Vacondio et al. 2012; pairwise
-    antisymmetric, so momentum conserving).
+    f_i = -sum_j V_j [ pc_i/2 (1/Omega_i + psi_i/V_j) grad W(ell_i)
+                       + pc_j/2 (1/Omega_j + psi_j/V_i) grad W(ell_j) + Pi_ij grad W_mean ],
+    the variational form (from the Lagrangian sum m_i (u_i^2 - g d_i) / 2) with variable
+    smoothing length: ell from the own volume gives the 1/Omega terms (Vacondio et al. 2012),
+    ell from the number density the psi terms (``depth_solve``; Hopkins 2013, MNRAS 428,
+    sec. 2, for the same split of the grad-h term), with psi_j / V_i taken as at most
+    PSI_VOLUME_RATIO psi_j / V_j. Pairwise antisymmetric (V_i f_i = -V_j f_j per pair), so
+    momentum conserving.
     pc = k g_n cos(theta) turns the horizontal depth gradient into the Savage-Hutter
     pressure gradient k g cos(theta) grad h; Pi is Monaghan's artificial viscosity
     (only between approaching particles), with sound speed snd = sqrt(k g_n h).
@@ -346,8 +391,8 @@ def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, snd, n, alpha, xmin, ymin, cs,
         for k in nb.prange((nb_ - parity + 1) // 2):
             b = 2 * k + parity
             for i in range(start[b * band * ncx], start[min((b + 1) * band, ncy) * ncx]):
-                _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, snd, alpha, xmin, ymin, cs, inv_cs, ncx, ncy,
-                          start, reach, acc)
+                _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin, ymin, cs, inv_cs, ncx,
+                          ncy, start, reach, acc)
     for i in nb.prange(n):
         inv_d = 1.0 / d[i]
         fx[i] = acc[i, 0]
