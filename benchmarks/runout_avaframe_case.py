@@ -6,6 +6,12 @@ window x from (2 x_R2 + x_A) / 3 to 220 m, |y| <= 50 m (x_R2: where the back rar
 the finite mass ends, x_A: tail of the front fan); front = farthest cell thicker than 0.01 m,
 exact front likewise.
 
+Particle settings besides the spacing (reported in the table header): max_smoothing_ratio 3
+(thin front particles may widen their kernels 3 times, not 2) and min_split_volume_ratio 0.015
+(split daughters down to 1/32 of the seeded volume, not 1/8): the thin front holds little
+volume (thickness ~ (x_front - x)^2), so its particles must be light to sample it. Each spacing
+runs with both smoothing-length rules (own_volume, the default, and number_density).
+
 AvaFrame itself runs only with --avaframe PYTHON (a separate environment with avaframe 2.1,
 inputs copied to a scratch folder from --avaframe-inputs); otherwise the table quotes the
 numbers measured by the anchor notes on a machine like this one.
@@ -153,30 +159,34 @@ def main():
         limit, dispatch.PARALLEL_MIN = dispatch.PARALLEL_MIN, 1
         run_timed(terrain(2.0), dambreak_scene(DELTA, 3.0, 0.3, 0.3), snapshots=False)
         dispatch.PARALLEL_MIN = limit
-    for sp in [float(v) for v in args.spacings.split(",")]:
-        cell = min(1.0, sp)
-        scene = dambreak_scene(DELTA, sp, T, T)
-        scene["runout"]["particles"]["max_smoothing_ratio"] = 3.0
-        res, wall = run_timed(terrain(cell), scene, snapshots=False)
-        n0, steps = res.info["particles_initial"], res.info["steps"]
-        e = score(res.dataset, T)
-        rows.append({"solver": "dfpipe", "spacing_m": sp, "grid_m": cell, "particles": n0, "steps": steps,
-                     "wall_s": round(wall, 3), "particle_steps_per_s": round(n0 * steps / wall),
-                     **{k: round(v, 4) for k, v in e.items()}})
-        print(rows[-1], flush=True)
+    for rule in ("own_volume", "number_density"):
+        for sp in [float(v) for v in args.spacings.split(",")]:
+            cell = min(1.0, sp)
+            scene = dambreak_scene(DELTA, sp, T, T)
+            scene["runout"]["particles"].update(max_smoothing_ratio=3.0, min_split_volume_ratio=0.015,
+                                                smoothing_length_from=rule)
+            res, wall = run_timed(terrain(cell), scene, snapshots=False)
+            n0, steps = res.info["particles_initial"], res.info["steps"]
+            e = score(res.dataset, T)
+            rows.append({"solver": "dfpipe" if rule == "own_volume" else f"dfpipe ({rule})", "spacing_m": sp,
+                         "grid_m": cell, "particles": n0, "particles_end": int(res.dataset["particles"].values[-1]),
+                         "steps": steps, "wall_s": round(wall, 3), "particle_steps_per_s": round(n0 * steps / wall),
+                         **{k: round(v, 4) for k, v in e.items()}})
+            print(rows[-1], flush=True)
     if args.avaframe and args.avaframe_inputs:
         for r in [float(v) for v in args.avaframe_radii.split(",")]:
             ds, wall, t_saved = run_avaframe(args.avaframe, args.avaframe_inputs, r, args.scratch)
             e = score(ds, t_saved)
             steps = int(round(t_saved / (0.01 * r)))
             rows.append({"solver": "AvaFrame 2.1 (run here)", "spacing_m": r, "grid_m": r, "particles": -1,
-                         "steps": steps, "wall_s": round(wall, 3), "particle_steps_per_s": -1,
+                         "particles_end": -1, "steps": steps, "wall_s": round(wall, 3), "particle_steps_per_s": -1,
                          **{k: round(v, 4) for k, v in e.items()}})
             print(rows[-1], flush=True)
     for a in AVAFRAME_ANCHOR:
         fe = exact.front_at_threshold(T, H0, PHI, DELTA, 0.01) * math.cos(math.radians(PHI))
         rows.append({"solver": "AvaFrame 2.1 (anchor notes)", "spacing_m": a["r_m"], "grid_m": a["r_m"],
-                     "particles": a["particles"], "steps": a["steps"], "wall_s": a["loop_s"],
+                     "particles": a["particles"], "particles_end": a["particles"], "steps": a["steps"],
+                     "wall_s": a["loop_s"],
                      "particle_steps_per_s": round(a["particles"] * a["steps"] / a["loop_s"]),
                      "h_L2_rel": a["h_L2_rel"], "hu_L2_rel": a["hu_L2_rel"], "h_Lmax_rel": float("nan"),
                      "front_x_m": a["front_m"], "front_exact_x_m": round(fe, 4),
@@ -184,7 +194,8 @@ def main():
     write_tables("runout_avaframe_case", rows,
                  "AvaFrame's dam-break case (22/21 deg) at t = 5 s, AvaFrame's norms (relative L2 of h and h u on "
                  "the raster, front = farthest cell with h > 0.01 m). dfpipe rows measured by this script "
-                 f"({args.threads} threads, wall = whole simulate call). 'AvaFrame 2.1 (run here)': com1DFA run by "
+                 f"({args.threads} threads, wall = whole simulate call; max_smoothing_ratio 3, min_split_volume_ratio "
+                 "0.015; 'particles' seeded, 'particles_end' after splitting). 'AvaFrame 2.1 (run here)': com1DFA run by "
                  "this script on this machine (wall = whole com1DFAMain call incl. preprocessing and output; "
                  "scored at its saved time 5.05 s with the same norms; particles not reported by its outputs). "
                  "'anchor notes': measurements of the notes (solver loop only) on a machine like this one.")
