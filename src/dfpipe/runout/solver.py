@@ -300,10 +300,9 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             loop_psteps += n
         band = sph.force_setup(s[ELL], s[VOL], buf.pc, buf.omega, buf.psi, buf.start, ncx, ncy, cs, wscale, buf.il,
                                buf.kf, buf.pf, buf.qf, buf.iv, buf.cmax, buf.reach)
-        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.il, buf.kf, buf.pf, buf.qf, buf.iv, buf.snd, n,
-                   p.alpha,
-                   xmin, ymin, cs, ncx, ncy, buf.start, buf.reach, band, buf.acc, buf.fx, buf.fy, s[DIV],
-                   buf.sxx, buf.syy, buf.sxy)
+        sph.forces(s[X], s[Y], s[UX], s[UY], s[VOL], s[D], s[ELL], buf.il, buf.kf, buf.pf, buf.qf, buf.iv,
+                   p.ell_by_number, buf.snd, n, p.alpha, xmin, ymin, cs, ncx, ncy, buf.start, buf.reach, band, buf.acc,
+                   buf.fx, buf.fy, s[DIV], buf.sxx, buf.syy, buf.sxy)
         physics.max_rate(s[UX], s[UY], s[UZ], s[ELL], buf.snd, buf.fx, buf.fy, n, buf.rate)
         rate = float(buf.rate[:n].max())
         dt = p.max_dt if rate <= 0 else min(p.cfl / rate, p.max_dt)

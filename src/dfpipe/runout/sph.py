@@ -251,8 +251,9 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
                         vj = vol[j]
                         s += vj * w
                         s2 += vj * w2
-                        a += w
-                        a2 += w2
+                        if by_number:  # loop-invariant: compiled out of the own-volume loop
+                            a += w
+                            a2 += w2
             norm = wscale * W_NORM * inv_l * inv_l
             s *= norm
             s2 *= norm
@@ -282,8 +283,8 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
 
 # ---------------------------------------------------------------- force pass
 @nb.njit(inline="always", fastmath=True)
-def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin, ymin, cs, inv_cs, ncx, ncy,
-              start, reach, acc):
+def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, alpha, xmin, ymin, cs, inv_cs,
+              ncx, ncy, start, reach, acc):
     """All pairs (i, j > i): each pair once, its terms added to both particles' rows of acc
     (fx, fy, and the strain sums xx, yy, xy: one cache line per particle to update)."""
     xi = x[i]
@@ -329,10 +330,11 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin
                 vdr = min(dux * dx + duy * dy, 0.0)  # viscosity only between approaching particles
                 lbar = 0.5 * (li + lj)
                 mu = lbar * vdr / ((r2 + 0.01 * lbar * lbar) * (di + d[j]))
-                ivj = iv[j]
-                f = (0.5 * ((pfi + qfi * min(ivj, PSI_VOLUME_RATIO * ivi)) * t3i
-                            + (pf[j] + qf[j] * min(ivi, PSI_VOLUME_RATIO * ivj)) * t3j)
-                     - 0.5 * alpha * (sndi + snd[j]) * mu * (gi + gj))
+                f = 0.5 * (pfi * t3i + pf[j] * t3j) - 0.5 * alpha * (sndi + snd[j]) * mu * (gi + gj)
+                if use_psi:  # loop-invariant: compiled out where psi = 0 (own-volume ell)
+                    ivj = iv[j]
+                    f += 0.5 * (qfi * min(ivj, PSI_VOLUME_RATIO * ivi) * t3i
+                                + qf[j] * min(ivi, PSI_VOLUME_RATIO * ivj) * t3j)
                 fdx = f * dx
                 fdy = f * dy
                 vj = vol[j]
@@ -359,8 +361,8 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin
 
 
 @particle_loop()
-def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start, reach,
-           band, acc, fx, fy, div, sxx, syy, sxy):
+def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, n, alpha, xmin, ymin, cs, ncx, ncy, start,
+           reach, band, acc, fx, fy, div, sxx, syy, sxy):
     """Horizontal pressure + viscosity force per unit mass, and velocity divergence.
 
     f_i = -sum_j V_j [ pc_i/2 (1/Omega_i + psi_i/V_j) grad W(ell_i)
@@ -375,7 +377,8 @@ def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, n, alpha, xmin, y
     pressure gradient k g cos(theta) grad h; Pi is Monaghan's artificial viscosity
     (only between approaching particles), with sound speed snd = sqrt(k g_n h).
     Also the strain rate (sxx, syy, sxy; its trace is div) for splitting along the stretch.
-    il, kf, pf, reach: ``force_setup``; acc: (>= n, 5) scratch.
+    il, kf, pf, qf, iv, reach: ``force_setup``; use_psi: whether qf can be non-zero (number-density
+    ell); acc: (>= n, 5) scratch.
 
     Each pair is evaluated once (from its lower index) and added to both particles. In
     parallel, bands of ``band`` cell rows (band cs >= the largest search radius, so a pair
@@ -391,8 +394,8 @@ def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, n, alpha, xmin, y
         for k in nb.prange((nb_ - parity + 1) // 2):
             b = 2 * k + parity
             for i in range(start[b * band * ncx], start[min((b + 1) * band, ncy) * ncx]):
-                _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, snd, alpha, xmin, ymin, cs, inv_cs, ncx,
-                          ncy, start, reach, acc)
+                _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, alpha, xmin, ymin, cs,
+                          inv_cs, ncx, ncy, start, reach, acc)
     for i in nb.prange(n):
         inv_d = 1.0 / d[i]
         fx[i] = acc[i, 0]
