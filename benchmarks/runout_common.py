@@ -33,23 +33,25 @@ def run_timed(terrain, scene, snapshots=True):
 
 
 def particle_errors(snap, theta, delta, h0, dam, band=2.0):
-    """Errors along the centre line from particle values: relative L1 and absolute Linf of
-    h and u between the back rarefaction and the exact front, and the 1 %-front error."""
+    """Errors along the centre line from particle values: relative L1 (each particle weighs
+    its area V / d, the quadrature of the integral over the plane) and absolute Linf of h and
+    u between the back rarefaction and the exact front, and the 1 %-front error."""
     t = snap["time"]
     c = math.cos(math.radians(theta))
     sel = np.abs(snap["y"]) < band
     s = snap["x"][sel] / c
     h = snap["thickness"][sel]
     u = np.sqrt(snap["ux"] ** 2 + snap["uy"] ** 2 + snap["uz"] ** 2)[sel]
+    area = (snap["volume"] / snap["depth"])[sel]
     m = exact.acceleration(theta, delta)
     c0 = exact.wave_speed(h0, theta)
     win = (s > c0 * t + 0.5 * m * t * t + 2.0) & (s < exact.front_position(t, h0, theta, delta, s0=dam))
     he, ue = exact.solution(s[win], t, h0, theta, delta, s0=dam)
     front_ref = exact.front_at_threshold(t, h0, theta, delta, 0.01 * h0, s0=dam)
     return {
-        "L1_h_rel": float(np.abs(h[win] - he).sum() / he.sum()),
+        "L1_h_rel": float((area[win] * np.abs(h[win] - he)).sum() / (area[win] * he).sum()),
         "Linf_h": float(np.abs(h[win] - he).max()),
-        "L1_u_rel": float(np.abs(u[win] - ue).sum() / np.abs(ue).sum()),
+        "L1_u_rel": float((area[win] * np.abs(u[win] - ue)).sum() / (area[win] * np.abs(ue)).sum()),
         "Linf_u": float(np.abs(u[win] - ue).max()),
         "front_sim": float(s[h > 0.01 * h0].max()),
         "front_exact": float(front_ref),

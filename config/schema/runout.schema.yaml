@@ -130,7 +130,7 @@ properties:
           own volume or the local mean volume (smoothing_length_from).
       smoothing_length_from:
         enum: [own_volume, number_density]
-        default: own_volume
+        default: number_density
         description: >
           own_volume: ell = factor sqrt(V_i / d_i) (Vacondio et al. 2012). number_density:
           ell = factor / sqrt(n_i), n_i = sum_j W(r_ij, ell_i) the particles per unit area, i.e.
@@ -170,7 +170,7 @@ properties:
       split_stretch_ratio:
         type: number
         minimum: 0
-        default: 1.2
+        default: 1.05
         description: >
           Split a particle in 2 along its stretch direction once its Lagrangian area exceeds
           this multiple of its cross-stretch spacing squared (0 = off); the daughters take the

@@ -21,7 +21,7 @@ def _setup(seed, n=500, cell_factor=1.6):
     x, y = [a.ravel() for a in np.meshgrid(g, g)]
     x = x + rng.uniform(-0.3, 0.3, x.size) * s
     y = y + rng.uniform(-0.3, 0.3, y.size) * s
-    vol = 0.5 * s * s * np.exp(rng.uniform(np.log(0.05), np.log(3.0), x.size))  # ratios up to 60: the cap acts
+    vol = 0.5 * s * s * np.exp(rng.uniform(np.log(0.05), np.log(3.0), x.size))  # ratios up to 60: the weights act
     d = np.full(x.size, 0.5)
     ell = np.clip(ETA * np.sqrt(vol / d) * rng.uniform(0.5, 2.0, x.size), 0.3, 2.6)
     n = x.size
@@ -73,7 +73,8 @@ def test_depth_summation_covers_every_neighbour(seed, by_number):
     brute = (w * vol[None, :]).sum(axis=1)  # every pair, no cell list
     assert np.abs(brute - d).max() / d.max() < 1e-9
     # the smoothing length's own rule, from the brute-force sums
-    rule = ETA / np.sqrt(w.sum(axis=1)) if by_number else ETA * np.sqrt(vol / brute)
+    count = np.minimum(1.0, sph.COUNT_RATIO * vol[None, :] / vol[:, None])  # number-density weights
+    rule = ETA / np.sqrt((count * w).sum(axis=1)) if by_number else ETA * np.sqrt(vol / brute)
     assert np.allclose(rule, ell, rtol=1e-9)
 
 
@@ -95,11 +96,11 @@ def test_force_pass_matches_all_pairs_and_conserves_momentum(seed, cell_factor):
     lbar = 0.5 * (ell[:, None] + ell[None, :])
     mu = lbar * vdr / (r ** 2 + 0.01 * lbar ** 2)
     visc = -ALPHA * (snd[:, None] + snd[None, :]) * mu / (d[:, None] + d[None, :])
-    # the psi cross terms with the volume ratio capped (sph.PSI_VOLUME_RATIO)
-    vi, vj, cap = vol[:, None], vol[None, :], sph.PSI_VOLUME_RATIO
+    # the psi terms weigh j in i's number density by x_ij = min(1, k V_j / V_i) (k = sph.COUNT_RATIO)
+    vi, vj, k = vol[:, None], vol[None, :], sph.COUNT_RATIO
+    xij, xji = np.minimum(1.0, k * vj / vi), np.minimum(1.0, k * vi / vj)
     press = 0.5 * ((pc / omega)[:, None] * dwi + (pc / omega)[None, :] * dwj
-                   + (pc * psi)[:, None] * np.minimum(1 / vj, cap / vi) * dwi
-                   + (pc * psi)[None, :] * np.minimum(1 / vi, cap / vj) * dwj) / r
+                   + (pc * psi)[:, None] * xij / vj * dwi + (pc * psi)[None, :] * xji / vi * dwj) / r
     f = press + visc * 0.5 * (dwi + dwj) / r
     np.fill_diagonal(f, 0.0)
     ref_fx = -(vol[None, :] * f * dx).sum(axis=1)

@@ -71,6 +71,19 @@ def keep_inside(x, y, vol, n, x0, y0, dx, dy, nxg, nyg, valid, keep):
     return out
 
 
+@nb.njit(cache=True)
+def compact(state, keep, n):
+    """Drop the particles not flagged in ``keep`` (order kept); returns the new count."""
+    m = 0
+    for i in range(n):
+        if keep[i]:
+            if m != i:
+                for f in range(state.shape[0]):
+                    state[f, m] = state[f, i]
+            m += 1
+    return m
+
+
 @nb.njit(inline="always")
 def _area(state, i, inv_eta2):
     """Area for the stretch split: the Lagrangian one, or that of ell where it is larger."""
@@ -86,12 +99,12 @@ def _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead):
     stiff, unstable swarm.
 
     Running ahead: the area per particle that ell says (ell^2 / eta^2, i.e. 1 / n or V / d)
-    grew past ``ahead`` times what it was at the particle's creation (LAREA) and its
-    cross-stretch spacing squared. A front
-    particle that outruns its neighbours sees ever fewer of them: its div u, and so its
-    Lagrangian area, stop growing, but its ell does not. The reference is its own starting
-    value, not the lattice's, because edges and corners of a resting release start with
-    1.35 and 2.06 lattice areas (ell 1.16 and 1.44 times the interior's) and must stay whole."""
+    grew past ``ahead`` times its value at the particle's creation (LAREA), its cross-stretch
+    spacing squared and its Lagrangian area. A front particle that outruns its neighbours sees
+    ever fewer of them: its div u, and so its Lagrangian area, stop growing, but its ell does
+    not. Inside the flow the two areas agree and the Lagrangian test decides. The creation
+    reference keeps a resting release's edges and corners, which start at 1.35 and 2.06
+    lattice areas (ell 1.16 and 1.44 times the interior's), whole."""
     v = state[VOL, i]
     if v < 4.0 * v_min:
         return 0
@@ -102,7 +115,7 @@ def _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead):
         if state[AREA, i] > stretch * p2:
             return 2
         ref = state[LAREA, i]
-        if ahead > 0.0 and ref > 0.0 and state[ELL, i] * state[ELL, i] * inv_eta2 > ahead * max(ref, p2):
+        if ahead > 0.0 and ref > 0.0 and state[ELL, i] * state[ELL, i] * inv_eta2 > ahead * max(ref, p2, state[AREA, i]):
             return 2
     return 0
 

@@ -360,6 +360,10 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         at_rest = (p.stop_enabled and t >= p.stop_min_time and ke <= p.stop_ratio * ke_peak)
         if hit or at_rest:
             t_rec = _time.perf_counter()
+            # what left the terrain in this step is outflow at this output time, not the next
+            s = buf.state
+            outflow += particles.keep_inside(s[X], s[Y], s[VOL], n, x0, y0, dx, dy, nx, ny, valid_flat, buf.keep)
+            n = particles.compact(s, buf.keep, n)
             record(t)
             loop_rec += _time.perf_counter() - t_rec
             last_out_t = t

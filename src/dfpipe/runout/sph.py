@@ -25,14 +25,15 @@ import numpy as np
 from dfpipe.runout.dispatch import particle_loop
 
 W_NORM = 7.0 / (4.0 * math.pi)  # 2-D Wendland C2 with support 2 ell
-# The grad-h cross term of number-density smoothing lengths acts on particle i with weight
-# V_j psi_j / V_i: a light particle next to a heavy one is pushed by the heavy one's ell change
-# scaled by their volume ratio. Capped at this ratio: the dam break's split hierarchy stays
-# within it (results identical to no cap), while at the rim of a resting cone, where a
-# particle of 1.2e-6 m3 sits next to ones of 4.2e-3 m3, four particles otherwise moved at up
-# to 0.12 m/s against a basal friction they should not overcome
-# (tests/physics/test_runout_entrainment.py, near-zero speed).
-PSI_VOLUME_RATIO = 16.0
+# The number density of particle i counts a neighbour j with weight min(1, COUNT_RATIO V_j / V_i):
+# neighbours down to half its volume count fully (split daughters), much lighter ones in
+# proportion. Counted fully, a light particle is pushed by its heavy neighbours' smoothing-length
+# change scaled by their volume ratio (the psi term, forces doc): the thin, light shoreline
+# particles of a still lake then reach 10.3 % of the wave speed within 10 s (7.3 % with a ratio
+# of 16, 2.7 % with 2, 4.3 % with the own-volume rule). With 1 a heavy particle's kernel is
+# sized by its own volume again, too wide among lighter daughters (AvaFrame's dam break, 1 m:
+# thickness L2 1.63 % against 1.08 % with 2).
+COUNT_RATIO = 2.0
 
 
 @nb.njit(inline="always", fastmath=True)
@@ -202,9 +203,9 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
 
     by_number False: ell_i = eta sqrt(V_i / d_i) (Vacondio et al. 2012), iterating on
     R(d) = d - sum V W; omega = Omega = -sum V r dW/dr / (2 d), psi = 0.
-    by_number True: ell_i = eta / sqrt(n_i) from the number density n_i = sum_j W(r_ij, ell_i),
-    iterating on R(n) = n - sum W: ell follows the local spacing, so it is eta sqrt(Vbar / d)
-    with Vbar = d / n the *local mean* volume. Where split daughters of different volume mix,
+    by_number True: ell_i = eta / sqrt(n_i) from the number density n_i = sum_j x_ij W(r_ij, ell_i),
+    x_ij = min(1, COUNT_RATIO V_j / V_i), iterating on R(n) = n - sum x W: ell follows the local
+    spacing, so it is eta sqrt(Vbar / d) with Vbar = d / n the *local mean* volume. Where split daughters of different volume mix,
     the own-volume ell makes a light particle's kernel too narrow for its neighbours (depth
     10-15 % low) and a heavy one's too wide. omega = 1 and psi = (dd/d ell)(d ell/dn) /
     (1 - (d ell/dn)(dn/d ell)), the grad-h term of this choice (forces doc); d and ell are those
@@ -252,13 +253,14 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
                         s += vj * w
                         s2 += vj * w2
                         if by_number:  # loop-invariant: compiled out of the own-volume loop
-                            a += w
-                            a2 += w2
+                            xj = min(COUNT_RATIO * vj, vi)  # x_ij V_i
+                            a += xj * w
+                            a2 += xj * w2
             norm = wscale * W_NORM * inv_l * inv_l
             s *= norm
             s2 *= norm
-            a *= norm
-            a2 *= norm
+            a *= norm / vi
+            a2 *= norm / vi
             zs, z2 = (a, a2) if by_number else (s, s2)
             res = zi - zs
             dres = 1.0 if capped else 1.0 - z2 / (2.0 * zi)
@@ -333,8 +335,8 @@ def _pairs_of(i, x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, al
                 f = 0.5 * (pfi * t3i + pf[j] * t3j) - 0.5 * alpha * (sndi + snd[j]) * mu * (gi + gj)
                 if use_psi:  # loop-invariant: compiled out where psi = 0 (own-volume ell)
                     ivj = iv[j]
-                    f += 0.5 * (qfi * min(ivj, PSI_VOLUME_RATIO * ivi) * t3i
-                                + qf[j] * min(ivi, PSI_VOLUME_RATIO * ivj) * t3j)
+                    f += 0.5 * (qfi * min(ivj, COUNT_RATIO * ivi) * t3i
+                                + qf[j] * min(ivi, COUNT_RATIO * ivj) * t3j)
                 fdx = f * dx
                 fdy = f * dy
                 vj = vol[j]
@@ -365,13 +367,13 @@ def forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, n, alpha
            reach, band, acc, fx, fy, div, sxx, syy, sxy):
     """Horizontal pressure + viscosity force per unit mass, and velocity divergence.
 
-    f_i = -sum_j V_j [ pc_i/2 (1/Omega_i + psi_i/V_j) grad W(ell_i)
-                       + pc_j/2 (1/Omega_j + psi_j/V_i) grad W(ell_j) + Pi_ij grad W_mean ],
+    f_i = -sum_j V_j [ pc_i/2 (1/Omega_i + psi_i x_ij/V_j) grad W(ell_i)
+                       + pc_j/2 (1/Omega_j + psi_j x_ji/V_i) grad W(ell_j) + Pi_ij grad W_mean ],
     the variational form (from the Lagrangian sum m_i (u_i^2 - g d_i) / 2) with variable
     smoothing length: ell from the own volume gives the 1/Omega terms (Vacondio et al. 2012),
     ell from the number density the psi terms (``depth_solve``; Hopkins 2013, MNRAS 428,
-    sec. 2, for the same split of the grad-h term), with psi_j / V_i taken as at most
-    PSI_VOLUME_RATIO psi_j / V_j. Pairwise antisymmetric (V_i f_i = -V_j f_j per pair), so
+    sec. 2, for the same split of the grad-h term), x_ij = min(1, COUNT_RATIO V_j / V_i) the
+    weight of j in i's number density. Pairwise antisymmetric (V_i f_i = -V_j f_j per pair), so
     momentum conserving.
     pc = k g_n cos(theta) turns the horizontal depth gradient into the Savage-Hutter
     pressure gradient k g cos(theta) grad h; Pi is Monaghan's artificial viscosity
