@@ -129,19 +129,18 @@ properties:
           Smoothing length ell = factor * sqrt(V / d) (kernel support 2 ell), V the particle's
           own volume or the local mean volume (smoothing_length_from).
       smoothing_length_from:
-        enum: [own_volume, number_density]
+        enum: [number_density, own_volume]
         default: number_density
         description: >
-          own_volume: ell = factor sqrt(V_i / d_i) (Vacondio et al. 2012). number_density:
-          ell = factor / sqrt(n_i), n_i = sum_j W(r_ij, ell_i) the particles per unit area, i.e.
-          factor sqrt(Vbar / d) with Vbar the local mean volume, so split daughters of different
-          volume get kernels sized to the spacing (own_volume gives a half-volume particle 0.71
-          times its neighbours' ell: its depth came out 10-15 % low). AvaFrame's 22/21 deg dam
-          break, spacing 1 / 0.75 / 0.5 m: thickness L2 1.25 / 1.04 / 0.84 % against 1.69 /
-          1.97 / 1.66 % with own_volume. Its grad-h term pushes light particles next to heavy
-          ones (volume ratio capped at 16): at the shoreline of a still lake the largest
-          spurious speed is 8.8 % of the wave speed at 2 s against 4.3 % with own_volume, so
-          it is not the default.
+          number_density: ell = factor / sqrt(n_i), n_i = sum_j x_ij W(r_ij, ell_i) the particles
+          per unit area, each neighbour counted with x_ij = min(1, 2 V_j / V_i); so ell follows
+          the local spacing (factor sqrt(Vbar / d), Vbar the local mean volume) and split
+          daughters of different volume get kernels sized to it. own_volume: ell = factor
+          sqrt(V_i / d_i) (Vacondio et al. 2012), which gives a half-volume daughter 0.71 times
+          its neighbours' ell (its depth came out 10-15 % low). AvaFrame's 22/21 deg dam break,
+          spacing 1 / 0.75 / 0.5 m: thickness L2 1.08 / 1.17 / 1.04 % against 1.57 / 1.82 /
+          1.57 % with own_volume; still lake: largest spurious speed 2.7 % of the wave speed
+          against 4.3 %.
       max_smoothing_ratio:
         type: number
         minimum: 1
@@ -175,10 +174,10 @@ properties:
           Split a particle in 2 along its stretch direction once its Lagrangian area exceeds
           this multiple of its cross-stretch spacing squared (0 = off); the daughters take the
           local linear velocity u +- S e. Keeps a one-directional stretch (dam-break front)
-          resolved: the 1 %-front error at 3 s drops from 17-36 % to 5-10 % of the travel.
-          On an entraining bed it keeps the particle spacing as the volume grows (USGS flume:
-          800 -> 9,476 particles instead of 1,810; eroded volume 10.756 instead of 8.857 m3)
-          at about 4 times the run time (48.4 s instead of 12.2 s).
+          resolved and, on an entraining bed, the particle spacing as the volume grows (USGS
+          flume: 800 -> 10,858 particles; 1,810 without splitting, which under-resolves the
+          entrainment: 8.857 m3 eroded instead of 10.833 m3). AvaFrame's 22/21 deg dam break at
+          1 m: momentum L2 error 2.38 % with 1.05, 3.20 % with 1.2.
       split_ahead_ratio:
         type: number
         minimum: 0
@@ -186,18 +185,23 @@ properties:
         description: >
           Also split a particle in 2 (along its stretch direction, or its path where it has no
           neighbours) once the area per particle its smoothing length says (ell^2 /
-          smoothing_factor^2) exceeds this multiple of both its value when the particle was
-          created and its cross-stretch spacing squared (0 = off). Catches front particles
-          that outrun their neighbours: their div u, and so their Lagrangian area, stop
-          growing, but their smoothing length does not. A resting release's edges and corners
-          keep their starting value and stay whole. AvaFrame's 22/21 deg dam break at 1 m
-          (min_split_volume_ratio 0.015): momentum L2 error 2.81 % against 4.26 % with 0, and the
-          1 %-front error -1.5 % against -13.1 %.
+          smoothing_factor^2) exceeds this multiple of its Lagrangian area, of its value when
+          the particle was created and of its cross-stretch spacing squared (0 = off). Catches
+          front particles that outrun their neighbours: their div u, and so their Lagrangian
+          area, stop growing, but their smoothing length does not. A resting release's edges
+          and corners keep their starting value and stay whole. AvaFrame's 22/21 deg dam break
+          at 1 m (min_split_volume_ratio 0.015): momentum L2 error 2.38 % and 1 %-front error
+          -1.5 % with 1.05; 4.06 % and -13.1 % with 0.
       min_split_volume_ratio:
         type: number
         minimum: 0
         default: 0.0625
-        description: No split makes particles smaller than this fraction of the initial mean particle volume.
+        description: >
+          No split makes particles smaller than this fraction of the initial mean particle
+          volume (0.0625: daughters down to 1/8 of it). A thin front holds little volume
+          (thickness ~ distance behind the front squared), so sharp fronts need lighter
+          particles: AvaFrame's dam break at 1 m gives a 1 %-front error of -5.4 % with 0.0625
+          and -1.5 % with 0.015 (1/32); the USGS flume then takes 139.3 s instead of 59.8 s.
       max_particles:
         type: integer
         minimum: 1
