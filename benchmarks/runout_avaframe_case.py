@@ -10,7 +10,7 @@ Particle settings besides the spacing (reported in the table header): max_smooth
 (thin front particles may widen their kernels 3 times, not 2) and min_split_volume_ratio 0.015
 (split daughters down to 1/32 of the seeded volume, not 1/8): the thin front holds little
 volume (thickness ~ (x_front - x)^2), so its particles must be light to sample it. Each spacing
-runs with both smoothing-length rules (own_volume, the default, and number_density).
+runs with both smoothing-length rules (number_density, the default, and own_volume).
 
 AvaFrame itself runs only with --avaframe PYTHON (a separate environment with avaframe 2.1,
 inputs copied to a scratch folder from --avaframe-inputs); otherwise the table quotes the
@@ -159,7 +159,7 @@ def main():
         limit, dispatch.PARALLEL_MIN = dispatch.PARALLEL_MIN, 1
         run_timed(terrain(2.0), dambreak_scene(DELTA, 3.0, 0.3, 0.3), snapshots=False)
         dispatch.PARALLEL_MIN = limit
-    for rule in ("own_volume", "number_density"):
+    for rule in ("number_density", "own_volume"):
         for sp in [float(v) for v in args.spacings.split(",")]:
             cell = min(1.0, sp)
             scene = dambreak_scene(DELTA, sp, T, T)
@@ -168,7 +168,7 @@ def main():
             res, wall = run_timed(terrain(cell), scene, snapshots=False)
             n0, steps = res.info["particles_initial"], res.info["steps"]
             e = score(res.dataset, T)
-            rows.append({"solver": "dfpipe" if rule == "own_volume" else f"dfpipe ({rule})", "spacing_m": sp,
+            rows.append({"solver": "dfpipe" if rule == "number_density" else f"dfpipe ({rule})", "spacing_m": sp,
                          "grid_m": cell, "particles": n0, "particles_end": int(res.dataset["particles"].values[-1]),
                          "steps": steps, "wall_s": round(wall, 3), "particle_steps_per_s": round(n0 * steps / wall),
                          **{k: round(v, 4) for k, v in e.items()}})
