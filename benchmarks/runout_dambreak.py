@@ -48,7 +48,8 @@ def main():
     write_tables("runout_dambreak", rows,
                  "Dam break on a 35 deg inclined-plane raster (h0 = 1 m, dam at s = 30 m, K = 1) against the "
                  "exact solution; errors from particle values in |y| < 2 m (L1: each particle weighs its area "
-                 "V/d) between the back rarefaction and the exact front; front = farthest particle thicker than 1 % of h0, exact front likewise. "
+                 "V/d) between the back rarefaction and the exact front; front = farthest particle thicker than "
+                 "1 % of h0, exact front likewise. "
                  f"Threads: {args.threads}; wall time includes output gridding, not compilation.")
 
 

@@ -53,8 +53,9 @@ def _forces(x, y, ux, uy, vol, d, ell, pc, omega, psi, snd, alpha, grid):
     acc, cmax, reach = np.zeros((n, 5)), np.zeros(nc), np.zeros(nc)
     band = sph.force_setup(ell, vol, pc, omega, psi, start, ncx, ncy, cs, C, il, kf, pf, qf, iv, cmax, reach)
     out = [np.zeros(n) for _ in range(6)]
-    sph.forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, bool(np.any(psi != 0)), snd, n, alpha, xmin, ymin, cs, ncx, ncy, start,
-               reach, band, acc, *out)
+    use_psi = bool(np.any(psi != 0))
+    sph.forces(x, y, ux, uy, vol, d, ell, il, kf, pf, qf, iv, use_psi, snd, n, alpha, xmin, ymin, cs, ncx, ncy,
+               start, reach, band, acc, *out)
     return out
 
 

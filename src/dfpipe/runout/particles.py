@@ -115,7 +115,8 @@ def _wants(state, i, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead):
         if state[AREA, i] > stretch * p2:
             return 2
         ref = state[LAREA, i]
-        if ahead > 0.0 and ref > 0.0 and state[ELL, i] * state[ELL, i] * inv_eta2 > ahead * max(ref, p2, state[AREA, i]):
+        ell_area = state[ELL, i] * state[ELL, i] * inv_eta2
+        if ahead > 0.0 and ref > 0.0 and ell_area > ahead * max(ref, p2, state[AREA, i]):
             return 2
     return 0
 
@@ -137,7 +138,8 @@ def count_splits(state, n, v_split, v_mean, a_split, stretch, v_min, inv_eta2, a
 
 
 @nb.njit(cache=True)
-def split(state, n, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead, sxx, syy, sxy, cell, no_split, limit):
+def split(state, n, v_split, v_mean, a_split, stretch, v_min, inv_eta2, ahead, sxx, syy, sxy, cell, no_split,
+          limit):
     """Split particles that grew too large (volume or area past their thresholds) into 4 of
     a quarter volume on a square of half their size, and particles stretched to an aspect
     ratio past ``stretch`` into 2 along the stretch direction (largest eigenvector of the

@@ -203,11 +203,12 @@ def depth_solve(x, y, vol, d, ell, div, dt, n, eta, ell_cap, ell_floor, wscale, 
 
     by_number False: ell_i = eta sqrt(V_i / d_i) (Vacondio et al. 2012), iterating on
     R(d) = d - sum V W; omega = Omega = -sum V r dW/dr / (2 d), psi = 0.
-    by_number True: ell_i = eta / sqrt(n_i) from the number density n_i = sum_j x_ij W(r_ij, ell_i),
-    x_ij = min(1, COUNT_RATIO V_j / V_i), iterating on R(n) = n - sum x W: ell follows the local
-    spacing, so it is eta sqrt(Vbar / d) with Vbar = d / n the *local mean* volume. Where split daughters of different volume mix,
-    the own-volume ell makes a light particle's kernel too narrow for its neighbours (depth
-    10-15 % low) and a heavy one's too wide. omega = 1 and psi = (dd/d ell)(d ell/dn) /
+    by_number True: ell_i = eta / sqrt(n_i) from the number density
+    n_i = sum_j x_ij W(r_ij, ell_i), x_ij = min(1, COUNT_RATIO V_j / V_i), iterating on
+    R(n) = n - sum x W: ell follows the local spacing, so it is eta sqrt(Vbar / d) with Vbar
+    the *local mean* volume. Where split daughters of different volume mix, the own-volume
+    ell makes a light particle's kernel too narrow for its neighbours (depth 10-15 % low) and
+    a heavy one's too wide. omega = 1 and psi = (dd/d ell)(d ell/dn) /
     (1 - (d ell/dn)(dn/d ell)), the grad-h term of this choice (forces doc); d and ell are those
     of the last iterate, so they agree exactly.
     Both follow the particle's *current* volume (entrainment). Omega and 1 - dn/... are bounded
