@@ -172,7 +172,8 @@ properties:
         default: 1.05
         description: >
           Split a particle in 2 along its stretch direction once its Lagrangian area exceeds
-          this multiple of its cross-stretch spacing squared (0 = off); the daughters take the
+          this multiple (0 = off, else above 1) of its cross-stretch spacing squared; 0 also turns
+          off split_ahead_ratio. The daughters take the
           local linear velocity u +- S e. Keeps a one-directional stretch (dam-break front)
           resolved and, on an entraining bed, the particle spacing as the volume grows (USGS
           flume: 800 -> 10,858 particles; 1,810 without splitting, which under-resolves the
@@ -186,7 +187,8 @@ properties:
           Also split a particle in 2 (along its stretch direction, or its path where it has no
           neighbours) once the area per particle its smoothing length says (ell^2 /
           smoothing_factor^2) exceeds this multiple of its Lagrangian area, of its value when
-          the particle was created and of its cross-stretch spacing squared (0 = off). Catches
+          the particle was created and of its cross-stretch spacing squared (0 = off, else
+          above 1). Catches
           front particles that outrun their neighbours: their div u, and so their Lagrangian
           area, stop growing, but their smoothing length does not. A resting release's edges
           and corners keep their starting value and stay whole. AvaFrame's 22/21 deg dam break
@@ -283,7 +285,7 @@ properties:
     type: number
     exclusiveMinimum: 0
     default: 1.0e-3
-    description: A particle's depth iteration stops once its own |R|/d is below this (-).
+    description: A particle's depth iteration stops once its own |R|/d (|R|/n with number_density) is below this (-).
   viscosity_alpha:
     type: number
     minimum: 0

@@ -4,9 +4,10 @@ friction (Coulomb holds it: g sin 20 < g cos 20 tan 30), and still water in a bo
 import math
 
 import numpy as np
+import pytest
 
 from dfpipe.runout import simulate
-from dfpipe.runout.cases import lake_in_bowl, pile_on_slope
+from dfpipe.runout.cases import inclined_plane, lake_in_bowl, pile_on_slope
 from dfpipe.scene import validate
 
 
@@ -58,3 +59,18 @@ def test_lake_in_bowl_develops_no_currents():
     inner = r < 5.0
     level = 0.5 * 0.02 * r[inner] ** 2 + last["depth"][inner]
     assert np.all(np.abs(level - 1.0) < 0.02)
+
+
+@pytest.mark.parametrize("rule", ["number_density", "own_volume"])
+def test_resting_release_keeps_its_particles(rule):
+    """A thin layer on a flat plane with basal friction: nothing moves and no particle splits.
+    Edges and corners start with a wider kernel (1.16 and 1.44 times the interior's), which the
+    split of particles running ahead must not take for a particle that outran its neighbours."""
+    terrain = inclined_plane(0.0, 30.0, 20.0, 0.5, 15.0, 0.02)
+    scene = scene_with(friction={"friction_angle_deg": 30.0, "manning_n": 0.0},
+                       particles={"spacing": 0.5, "smoothing_length_from": rule},
+                       time={"end_time": 2.0, "output_interval": 0.5}, stop_at_rest={"enabled": False})
+    res = simulate(terrain, scene, snapshots=True)
+    counts = res.dataset["particles"].values
+    assert np.all(counts == counts[0]) and counts[0] == 1200
+    assert max(speeds(s).max() for s in res.snapshots) == 0.0

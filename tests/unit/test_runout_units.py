@@ -66,6 +66,17 @@ def test_bingham_summary_missing_key_names_file_and_key(tmp_path):
     assert "summary.yaml" in str(err.value) and "eta_b_pa_s.median" in str(err.value)
 
 
+@pytest.mark.parametrize("key", ["split_stretch_ratio", "split_ahead_ratio"])
+def test_split_ratio_at_or_below_one_names_the_key(key):
+    """A ratio in (0, 1] passes every particle at once (a split cascade down to the volume limit)."""
+    scene = {"_file": "s.yaml", "runout": validate({"particles": {key: 0.9}}, "runout.schema.yaml", "x")}
+    with pytest.raises(InputError) as err:
+        params.from_scene(scene)
+    assert "s.yaml" in str(err.value) and f"runout.particles.{key}" in str(err.value)
+    scene["runout"]["particles"][key] = 0.0  # off is fine
+    params.from_scene(scene)
+
+
 def test_schema_defaults_fill_every_block():
     ro = validate({}, "runout.schema.yaml", "x")
     for block in ("friction", "earth_pressure", "particles", "time", "stop_at_rest", "entrainment"):

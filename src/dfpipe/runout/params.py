@@ -105,6 +105,10 @@ def from_scene(scene: dict) -> Params:
         k_expand, k_compress = ka, 1.0 / ka
     else:
         k_expand = k_compress = ep["k"]
+    for key in ("split_stretch_ratio", "split_ahead_ratio"):
+        if 0.0 < pa[key] <= 1.0:  # any particle would pass it at once and split down to the volume limit
+            raise InputError(f"must be 0 (off) or above 1, got {pa[key]}", file=scene.get("_file"),
+                             key=f"runout.particles.{key}")
     if ti["output_interval"] > ti["end_time"]:
         raise InputError("must not exceed runout.time.end_time", file=scene.get("_file"),
                          key="runout.time.output_interval")

@@ -285,7 +285,7 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
         sph.depth_solve(s[X], s[Y], s[VOL], s[D], s[ELL], s[DIV], 0.0 if first else dt, n, p.eta, ell_lim, ell_floor,
                         wscale, 20 if first else p.n_iter, p.tol, xmin, ymin, cs, ncx, ncy, buf.start, buf.resid,
                         buf.omega, buf.psi, p.ell_by_number)
-        particles.set_reference_area(s[LAREA], s[ELL], n, inv_eta2)
+        particles.set_reference_area(s[LAREA], s[ELL], n, inv_eta2, ell_lim)
         physics.pressure_coefficients(s[D], buf.nz, buf.gn, s[DIV], n, p.k_expand, p.k_compress,
                                       buf.pc, buf.snd, buf.h, buf.k)
         if first:
@@ -364,12 +364,14 @@ def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarra
             s = buf.state
             outflow += particles.keep_inside(s[X], s[Y], s[VOL], n, x0, y0, dx, dy, nx, ny, valid_flat, buf.keep)
             n = particles.compact(s, buf.keep, n)
+            if n == 0:
+                stop_reason = "all material left the terrain"
             record(t)
             loop_rec += _time.perf_counter() - t_rec
             last_out_t = t
             out_idx += 1
-            if at_rest:
-                stop_reason = "at rest"
+            if at_rest or n == 0:
+                stop_reason = "at rest" if n else stop_reason
                 break
             if out_idx >= len(out_times):
                 break
