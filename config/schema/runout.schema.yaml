@@ -138,8 +138,8 @@ properties:
           daughters of different volume get kernels sized to it. own_volume: ell = factor
           sqrt(V_i / d_i) (Vacondio et al. 2012), which gives a half-volume daughter 0.71 times
           its neighbours' ell (its depth came out 10-15 % low). AvaFrame's 22/21 deg dam break,
-          spacing 1 / 0.75 / 0.5 m: thickness L2 1.08 / 1.17 / 1.04 % against 1.57 / 1.82 /
-          1.57 % with own_volume; still lake: largest spurious speed 2.7 % of the wave speed
+          spacing 1 / 0.75 / 0.5 m: thickness L2 1.08 / 1.16 / 1.03 % against 1.53 / 1.81 /
+          1.56 % with own_volume; still lake: largest spurious speed 2.7 % of the wave speed
           against 4.3 %.
       max_smoothing_ratio:
         type: number
@@ -176,9 +176,10 @@ properties:
           off split_ahead_ratio. The daughters take the
           local linear velocity u +- S e. Keeps a one-directional stretch (dam-break front)
           resolved and, on an entraining bed, the particle spacing as the volume grows (USGS
-          flume: 800 -> 10,858 particles; 1,810 without splitting, which under-resolves the
-          entrainment: 8.857 m3 eroded instead of 10.833 m3). AvaFrame's 22/21 deg dam break at
-          1 m: momentum L2 error 2.38 % with 1.05, 3.20 % with 1.2.
+          flume: 800 -> 10,801 particles; 1,810 without splitting, which under-resolves the
+          entrainment: 8.857 m3 eroded instead of 10.769 m3). AvaFrame's 22/21 deg dam break at
+          1 m (min_split_volume_ratio 0.015): momentum L2 error 2.33 % and 1 %-front error -1.5 %
+          with 1.05, 3.06 % and -5.4 % with 1.2.
       split_ahead_ratio:
         type: number
         minimum: 0
@@ -192,7 +193,7 @@ properties:
           front particles that outrun their neighbours: their div u, and so their Lagrangian
           area, stop growing, but their smoothing length does not. A resting release's edges
           and corners keep their starting value and stay whole. AvaFrame's 22/21 deg dam break
-          at 1 m (min_split_volume_ratio 0.015): momentum L2 error 2.38 % and 1 %-front error
+          at 1 m (min_split_volume_ratio 0.015): momentum L2 error 2.33 % and 1 %-front error
           -1.5 % with 1.05; 4.06 % and -13.1 % with 0.
       min_split_volume_ratio:
         type: number
@@ -203,7 +204,7 @@ properties:
           volume (0.0625: daughters down to 1/8 of it). A thin front holds little volume
           (thickness ~ distance behind the front squared), so sharp fronts need lighter
           particles: AvaFrame's dam break at 1 m gives a 1 %-front error of -5.4 % with 0.0625
-          and -1.5 % with 0.015 (1/32); the USGS flume then takes 139.3 s instead of 59.8 s.
+          and -1.5 % with 0.015 (1/32); the USGS flume then took 139.3 s instead of 59.8 s.
       max_particles:
         type: integer
         minimum: 1
