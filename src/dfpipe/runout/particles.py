@@ -126,7 +126,9 @@ def set_reference_area(larea, ell, n, inv_eta2, ell_lim):
     """LAREA of the particles created since the last depth pass (marked < 0), once their ell
     is free: a particle held at the step's growth limit ell_lim (at the first step 1.1 times
     the initial ell, below a resting edge's 1.16 and a corner's 1.44) waits, or the reference
-    would be too small and the edge would split as soon as the limit rises."""
+    would be too small and the edge would split as soon as the limit rises. A particle that
+    sits at the hard cap (max_smoothing_ratio) never gets one: its ell cannot grow, so the
+    ahead test could not fire for it anyway."""
     for i in nb.prange(n):
         if larea[i] < 0.0 and ell[i] < ell_lim * (1.0 - 1e-12):
             larea[i] = ell[i] * ell[i] * inv_eta2
