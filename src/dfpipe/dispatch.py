@@ -397,6 +397,11 @@ def use_parallel(n_particles: int, minimum: int) -> bool:
     return _state["parallel"]
 
 
+def parallel_chosen() -> bool:
+    """Whether the particle loops now run their parallel build (the last ``use_parallel`` choice)."""
+    return _state["parallel"]
+
+
 @contextlib.contextmanager
 def forced(build: str | None):
     """Run every particle loop in one build ("serial" or "parallel"), whatever the size (``dfpipe compile``)."""

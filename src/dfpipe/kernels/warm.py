@@ -93,7 +93,7 @@ def reservoir(folder: Path, build: str) -> None:
 def _reservoir_operators() -> None:
     """The kernels the tiny cases do not reach: the plain gradient and Laplacian (tests and
     diagnostics call them), particle shifting and the still-tank options (off by default), and the counting neighbour search
-    that runs from ``neighbours.SERIAL_BELOW`` particles on (forced here on a small lattice)."""
+    that the parallel build runs from ``neighbours.SERIAL_BELOW`` particles on (forced here on a small lattice)."""
     from dfpipe.reservoir import neighbours
     from dfpipe.reservoir.kernel import make_reference
     from dfpipe.reservoir.neighbours import NeighbourList

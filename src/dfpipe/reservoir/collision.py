@@ -16,6 +16,9 @@ from dfpipe.dispatch import particle_loop
 @particle_loop(fastmath=False)
 def collide(pos, vel, rho, start, nbr, period, dist, restitution, dt, new_vel):
     n = pos.shape[0]
+    # most pairs are far apart: skip them on the squared distance (with a margin, so the exact
+    # test on the square root below decides every pair near the collision distance)
+    d2_skip = dist * dist * (1.0 + 1e-9)
     for i in prange(n):
         ux, uy = vel[i, 0], vel[i, 1]
         for k in range(start[i], start[i + 1]):
@@ -25,7 +28,10 @@ def collide(pos, vel, rho, start, nbr, period, dist, restitution, dt, new_vel):
             if period > 0.0:
                 dx -= period * np.round(dx / period)
             dy = pos[j, 1] - pos[i, 1]
-            d = np.sqrt(dx * dx + dy * dy)
+            d2 = dx * dx + dy * dy
+            if d2 >= d2_skip:
+                continue
+            d = np.sqrt(d2)
             if 0.0 < d < dist:
                 ex, ey = dx / d, dy / d
                 vn = (vel[i, 0] - vel[j, 0]) * ex + (vel[i, 1] - vel[j, 1]) * ey

@@ -169,6 +169,58 @@ def _correct(ustar, grad, rho, dt, floor, vel, pos):
     return capped
 
 
+@jit
+def _largest_speed2(a):
+    """max_i (a_i0^2 + a_i1^2) (NaN wins)."""
+    m = 0.0
+    for i in range(a.shape[0]):
+        v = a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1]
+        if v > m or v != v:
+            m = v
+            if v != v:
+                break
+    return m
+
+
+@jit
+def _largest_ratio(a, b):
+    """max_i a_i/b_i (NaN wins)."""
+    m = -np.inf
+    for i in range(a.shape[0]):
+        v = a[i] / b[i]
+        if v > m or v != v:
+            m = v
+            if v != v:
+                break
+    return m
+
+
+@jit
+def _predict(vel, acc, gravity, dt, pos, ustar):
+    """u* = u + dt (a + g) (explicit viscosity) and x* = x + dt u*, one pass, no temporaries."""
+    for i in range(vel.shape[0]):
+        for d in range(2):
+            u = vel[i, d] + dt * (acc[i, d] + gravity[d])
+            ustar[i, d] = u
+            pos[i, d] += dt * u
+
+
+@jit
+def _advect(pos, ustar, dt):
+    for i in range(pos.shape[0]):
+        for d in range(2):
+            pos[i, d] += dt * ustar[i, d]
+
+
+@jit
+def _finite(a, b):
+    """Whether every entry of the (n, 2) ``a`` and the (n,) ``b`` is finite."""
+    for i in range(b.shape[0]):
+        if not (np.isfinite(a[i, 0]) and np.isfinite(a[i, 1]) and np.isfinite(b[i])):
+            return False
+    return True
+
+
 class MPS:
     """Particles, walls and the time step. Arrays are public and may be read between steps."""
 
@@ -208,6 +260,7 @@ class MPS:
         self.surface = np.zeros(n, bool)
         self._relaxed = np.ones(n, bool)
         self._work = np.zeros((n, 2))
+        self._ustar = np.zeros((n, 2))  # u*, the predictor velocity (never the same array as vel)
         self._refresh()
 
     def keep(self, mask: np.ndarray) -> None:
@@ -233,7 +286,7 @@ class MPS:
         take ``dt_max`` whatever its size). With ``t_stop``, a step that would pass it ends on it, and
         one that would leave less than a step before it takes half the remainder, so no sliver is left.
         """
-        umax = float(np.sqrt((self.vel**2).sum(axis=1).max())) if self.pos.shape[0] else 0.0
+        umax = float(np.sqrt(_largest_speed2(self.vel))) if self.pos.shape[0] else 0.0
         if not np.isfinite(umax) or umax > self.s.max_speed:
             raise SolverError(f"particle speed {umax:.3g} m/s at t = {self.time:.4f} s (limit {self.s.max_speed} m/s)")
         speed = max(umax, self.s.speed_scale)
@@ -269,12 +322,12 @@ class MPS:
         # 1. viscosity
         shear_rate(self.vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, ref.n0_g, c.sums, self.gammadot)
         effective_viscosity(self.gammadot, self.phase, self.mat.eta_b, self.mat.tau_b, s.regularisation, self.eta)
-        stiffness = dt * self.coef * ref.n0_lap * float((self.eta / self.rho).max()) * 2.0
+        stiffness = dt * self.coef * ref.n0_lap * _largest_ratio(self.eta, self.rho) * 2.0
         vit = 0
         implicit = stiffness > s.explicit_viscosity_limit
         if implicit:
             a = linear.viscosity_matrix(nl, self.re_lap, self.eta, self.rho, dt * self.coef, c.sums)
-            ustar = np.empty_like(self.vel)
+            ustar = self._ustar
             for d in range(2):
                 rhs = self.rho * (self.vel[:, d] + dt * self.gravity[d])
                 ustar[:, d], it, res = linear.solve_spd(a, rhs, self.vel[:, d], s.viscosity_rtol, s.max_iterations)
@@ -284,10 +337,13 @@ class MPS:
         else:
             viscous_acceleration(self.vel, self.eta, self.rho, nl.start, nl.nbr, nl.r, self.re_lap, self.coef,
                                  c.sums, self._work)
-            ustar = self.vel + dt * (self._work + self.gravity)
+            ustar = self._ustar
         t1 = time.perf_counter()
         # 2. predictor positions, collisions, walls
-        self.pos += dt * ustar
+        if implicit:
+            _advect(self.pos, ustar, dt)
+        else:
+            _predict(self.vel, self._work, self.gravity, dt, self.pos, ustar)
         collide(self.pos, ustar, self.rho, nl.start, nl.nbr, s.period, s.collision_distance * l0,
                 s.collision_coefficient, dt, self._work)
         c.update(self.pos, self.walls, self.re_lap)
@@ -313,8 +369,6 @@ class MPS:
                                ref.n0_g, c.sums, CORRECTION_MIN_DET, self.grad)
         wall_load(self.p, ustar if implicit else self.vel, self.eta, c.count, c.dist, c.nx, c.ny, c.grp,
                   self.load_group, ref.table, inv_dx, l0, ref.n0_g, ref.lap_coef, self.load)
-        if self.vel is ustar:
-            self.vel = np.empty_like(ustar)
         limited = _correct(ustar, self.grad, self.rho, dt,
                            s.correction_limit * np.sqrt(float(np.hypot(*self.gravity)) * l0), self.vel, self.pos)
         if s.shifting > 0.0:
@@ -325,7 +379,7 @@ class MPS:
         c.sum_up(ref, l0)
         if s.period:
             self.pos[:, 0] %= s.period
-        if not (np.isfinite(self.vel).all() and np.isfinite(self.p).all()):
+        if not _finite(self.vel, self.p):
             raise SolverError(f"non-finite velocity or pressure at t = {self.time:.4f} s")
         self._advance(dt, t_stop)
         k = self.counters

@@ -30,22 +30,46 @@ def polyline_segments(points, group: int = 0) -> tuple[np.ndarray, np.ndarray]:
     return seg, np.full(len(seg), group, np.int64)
 
 
+# columns of Walls.geometry: end points, direction b - a, its squared length, unit left normal, bounding box
+G_AX, G_AY, G_BX, G_BY, G_TX, G_TY, G_LEN2, G_NX, G_NY, G_XMIN, G_XMAX, G_YMIN, G_YMAX = range(13)
+
+
+def segment_geometry(seg: np.ndarray) -> np.ndarray:
+    """Per segment the quantities :func:`wall_contacts` needs (columns ``G_*``), computed once per
+    case with the same operations the contact test would repeat for every particle and step."""
+    ax, ay, bx, by = seg[:, 0], seg[:, 1], seg[:, 2], seg[:, 3]
+    tx, ty = bx - ax, by - ay
+    length2 = tx * tx + ty * ty
+    length = np.sqrt(length2)
+    g = np.empty((seg.shape[0], 13))
+    g[:, G_BX], g[:, G_BY] = bx, by
+    g[:, G_AX], g[:, G_AY], g[:, G_TX], g[:, G_TY], g[:, G_LEN2] = ax, ay, tx, ty, length2
+    g[:, G_NX], g[:, G_NY] = -ty / length, tx / length  # left normal: into the fluid
+    g[:, G_XMIN], g[:, G_XMAX] = np.minimum(ax, bx), np.maximum(ax, bx)
+    g[:, G_YMIN], g[:, G_YMAX] = np.minimum(ay, by), np.maximum(ay, by)
+    return np.ascontiguousarray(g)
+
+
 @particle_loop(fastmath=False)
-def wall_contacts(pos, seg, seg_group, reach, count, dist, nx, ny, grp):
-    """Fill the contact arrays; ``dist`` is signed (negative: the particle is inside the wall)."""
+def wall_contacts(pos, geom, seg_group, reach, count, dist, nx, ny, grp):
+    """Fill the contact arrays; ``dist`` is signed (negative: the particle is inside the wall).
+
+    ``geom``: :func:`segment_geometry`. A segment whose bounding box is farther than ``reach`` in x
+    or y can give neither a face contact (|distance| < reach) nor a corner (end point nearer than
+    reach), so it is skipped before any arithmetic."""
     n = pos.shape[0]
     for i in prange(n):
         px, py = pos[i, 0], pos[i, 1]
         m = 0
         best = reach
         bnx, bny, bg = 0.0, 0.0, -1
-        for s in range(seg.shape[0]):
-            ax, ay, bx, by = seg[s, 0], seg[s, 1], seg[s, 2], seg[s, 3]
-            tx, ty = bx - ax, by - ay
-            length2 = tx * tx + ty * ty
-            t = ((px - ax) * tx + (py - ay) * ty) / length2
-            length = np.sqrt(length2)
-            lnx, lny = -ty / length, tx / length  # left normal: into the fluid
+        for s in range(geom.shape[0]):
+            if (px < geom[s, G_XMIN] - reach or px > geom[s, G_XMAX] + reach
+                    or py < geom[s, G_YMIN] - reach or py > geom[s, G_YMAX] + reach):
+                continue
+            ax, ay, tx, ty = geom[s, G_AX], geom[s, G_AY], geom[s, G_TX], geom[s, G_TY]
+            t = ((px - ax) * tx + (py - ay) * ty) / geom[s, G_LEN2]
+            lnx, lny = geom[s, G_NX], geom[s, G_NY]
             if 0.0 <= t <= 1.0:
                 sd = (px - ax) * lnx + (py - ay) * lny
                 if -0.33 * reach < sd < reach and m < dist.shape[1]:
@@ -55,7 +79,7 @@ def wall_contacts(pos, seg, seg_group, reach, count, dist, nx, ny, grp):
                     grp[i, m] = seg_group[s]
                     m += 1
             else:
-                ex, ey = (ax, ay) if t < 0.0 else (bx, by)
+                ex, ey = (ax, ay) if t < 0.0 else (geom[s, G_BX], geom[s, G_BY])
                 dx, dy = px - ex, py - ey
                 d = np.sqrt(dx * dx + dy * dy)
                 # only the fluid side of the segment's line can see its end as a corner
@@ -95,6 +119,7 @@ class Walls:
     def __init__(self, segments: np.ndarray, groups: np.ndarray):
         self.seg = np.ascontiguousarray(segments, dtype=float).reshape(-1, 4)
         self.group = np.ascontiguousarray(groups, dtype=np.int64)
+        self.geometry = segment_geometry(self.seg)
 
     @classmethod
     def from_polylines(cls, polylines: list[tuple[list, int]]) -> "Walls":
@@ -127,7 +152,7 @@ class Contacts:
         if walls.seg.shape[0] == 0:
             self.count[:] = 0
             return
-        wall_contacts(pos, walls.seg, walls.group, reach, self.count, self.dist, self.nx, self.ny, self.grp)
+        wall_contacts(pos, walls.geometry, walls.group, reach, self.count, self.dist, self.nx, self.ny, self.grp)
 
     def sum_up(self, ref, l0: float) -> None:
         wall_sums(self.count, self.dist, self.nx, self.ny, ref.table, 1.0 / ref.table_dx, l0,

@@ -1,0 +1,79 @@
+"""Neighbour search and wall contacts of the reservoir MPS against brute-force references."""
+
+import numpy as np
+import pytest
+
+from dfpipe.reservoir import neighbours
+from dfpipe.reservoir.neighbours import NeighbourList
+from dfpipe.reservoir.walls import Contacts, Walls
+
+
+def _brute_pairs(pos, re, period=0.0):
+    d = pos[None, :, :] - pos[:, None, :]
+    if period:
+        d[..., 0] -= period * np.round(d[..., 0] / period)
+    r2 = (d**2).sum(axis=2)
+    np.fill_diagonal(r2, np.inf)
+    return {(i, j) for i, j in zip(*np.nonzero(r2 < re * re))}, d
+
+
+@pytest.mark.parametrize("counting", [False, True])
+@pytest.mark.parametrize("period", [0.0, 1.0])
+def test_neighbour_list_holds_exactly_the_pairs_within_the_radius(counting, period, monkeypatch):
+    rng = np.random.default_rng(3)
+    pos = rng.random((400, 2)) * [1.0, 0.6]
+    re = 0.071
+    if counting:  # the two-pass search of the parallel build, forced on in its serial build
+        monkeypatch.setattr(neighbours, "SERIAL_BELOW", 0)
+        monkeypatch.setattr(neighbours, "parallel_chosen", lambda: True)
+    nl = NeighbourList(re, period)
+    nl.build(pos)
+    expected, d = _brute_pairs(pos, re, period)
+    got = set()
+    for i in range(len(pos)):
+        for q in range(nl.start[i], nl.start[i + 1]):
+            j = nl.nbr[q]
+            got.add((i, j))
+            assert nl.rx[q] == pytest.approx(d[i, j, 0], abs=1e-15)
+            assert nl.ry[q] == pytest.approx(d[i, j, 1], abs=1e-15)
+            assert nl.r[q] == pytest.approx(np.hypot(*d[i, j]), abs=1e-15)
+    assert got == expected
+    assert nl.start[-1] == len(expected)
+
+
+def _brute_contacts(p, seg, reach):
+    """Face contacts (foot point on the segment, signed distance in (-0.33 reach, reach)), else the
+    nearest convex end point on a segment's fluid side within reach."""
+    faces, corner = [], None
+    for ax, ay, bx, by in seg:
+        t_vec = np.array([bx - ax, by - ay])
+        length = np.hypot(*t_vec)
+        normal = np.array([-t_vec[1], t_vec[0]]) / length
+        rel = p - [ax, ay]
+        t = rel @ t_vec / length**2
+        if 0 <= t <= 1:
+            sd = rel @ normal
+            if -0.33 * reach < sd < reach:
+                faces.append(sd)
+        else:
+            end = np.array([ax, ay]) if t < 0 else np.array([bx, by])
+            dist = np.hypot(*(p - end))
+            if 0 < dist < reach and (p - end) @ normal > 0 and (corner is None or dist < corner):
+                corner = dist
+    return faces[:4] if faces else ([corner] if corner is not None else [])
+
+
+def test_wall_contacts_match_the_plain_rule_for_every_particle():
+    # a basin with an embankment: long and short segments, inside and outside corners
+    walls = Walls.from_polylines([([(0, 1.5), (0, 0.5), (3, 0), (4, 0), (4.3, 0.3), (4.45, 0.3), (4.75, 0),
+                                    (6, 0)], 0)])
+    rng = np.random.default_rng(7)
+    pos = np.c_[rng.uniform(-0.2, 6.2, 3000), rng.uniform(-0.1, 1.6, 3000)]
+    reach = 0.042
+    c = Contacts()
+    c.update(pos, walls, reach)
+    for i in range(len(pos)):
+        expected = _brute_contacts(pos[i], walls.seg, reach)
+        assert c.count[i] == len(expected), i
+        assert np.allclose(c.dist[i, :c.count[i]], expected, rtol=0, atol=1e-14), i
+    assert (c.count > 0).sum() > 100  # the sample reaches the walls
