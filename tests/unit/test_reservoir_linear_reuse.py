@@ -9,7 +9,7 @@ import pytest
 from scipy.sparse.linalg import spsolve
 
 from dfpipe.reservoir import linear
-from dfpipe.reservoir.kernel import make_reference
+from dfpipe.reservoir.kernel import make_reference, pair_weights
 from dfpipe.reservoir.neighbours import NeighbourList
 from dfpipe.reservoir.operators import number_density
 from dfpipe.reservoir.walls import WALL_SUMS
@@ -44,10 +44,12 @@ def assembled(ps: linear.PressureSolver, pos: np.ndarray, seed: int) -> np.ndarr
     nl.build(pos)
     ws = np.zeros((pos.shape[0], WALL_SUMS))
     nd = np.empty(pos.shape[0])
-    number_density(nl.start, nl.r, RE, ws, nd)
+    w = np.empty(nl.start[-1])
+    pair_weights(nl.r[:nl.start[-1]], RE, w)
+    number_density(nl.start, w, ws, nd)
     surface = nd < 0.97 * REF.n0_n
     rho = np.full(pos.shape[0], 1000.0)
-    ps.assemble(nl, RE, surface, rho, COEF, 4.5e-10 / DT**2, REF.n0_lap, COEF * REF.n0_lap, ws)
+    ps.assemble(nl, w, surface, rho, COEF, 4.5e-10 / DT**2, REF.n0_lap, COEF * REF.n0_lap, ws)
     b = np.random.default_rng(seed).uniform(0.5, 1.5, pos.shape[0]) * 1e4
     b[surface] = 0.0
     ps.rhs[:] = b

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from dfpipe.analytic import mps_lattice as ref
-from dfpipe.reservoir.kernel import lattice_reference, make_reference
+from dfpipe.reservoir.kernel import lattice_reference, make_reference, pair_weights
 from dfpipe.reservoir.material import effective_viscosity
 from dfpipe.reservoir.neighbours import NeighbourList
 from dfpipe.reservoir.operators import laplacian, number_density, plain_gradient, shear_rate
@@ -64,7 +64,9 @@ def wall_density(pos, walls, r, l0=L0):
     nl = NeighbourList(r.re_lap * l0)
     nl.build(pos)
     n = np.zeros(len(pos))
-    number_density(nl.start, nl.r, r.re_n * l0, c.sums, n)
+    w = np.empty(nl.start[-1])
+    pair_weights(nl.r[:nl.start[-1]], r.re_n * l0, w)
+    number_density(nl.start, w, c.sums, n)
     return n
 
 
@@ -97,7 +99,9 @@ def test_simple_shear_rate_and_papanastasiou_limits():
     vel = np.c_[G * pos[:, 1], np.zeros(len(pos))]
     ws = np.zeros((len(pos), 12))
     gd = np.zeros(len(pos))
-    shear_rate(vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, r.re_g * L0, r.n0_g, ws, gd)
+    wg = np.empty(nl.start[-1])
+    pair_weights(nl.r[:nl.start[-1]], r.re_g * L0, wg)
+    shear_rate(vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, wg, r.n0_g, ws, gd)
     inside = interior(pos, 2.2 * L0)
     np.testing.assert_allclose(gd[inside], G, rtol=1e-10)  # gammadot = sqrt(2 D:D) = G
     eta = np.zeros(3)

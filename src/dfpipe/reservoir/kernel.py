@@ -25,6 +25,14 @@ def weight(r, re):
     return re / r - 1.0
 
 
+@jit
+def pair_weights(r, re, out):
+    """out[q] = weight(r[q], re) for every pair of a neighbour list: computed once per list and
+    read by every operator of that radius (one division per pair instead of one per operator)."""
+    for q in range(out.shape[0]):
+        out[q] = weight(r[q], re)
+
+
 def _lattice_offsets(re: float):
     k = int(np.ceil(re)) + 1
     ix, iy = np.meshgrid(np.arange(-k, k + 1), np.arange(-k, k + 1))

@@ -19,7 +19,6 @@ from numba import prange
 
 from dfpipe.dispatch import jit, particle_loop
 
-from dfpipe.reservoir.kernel import weight
 from dfpipe.reservoir.walls import WS_HX, WS_HY, WS_ZL, WS_ZV
 
 # Optional: algebraic multigrid preconditioner for the pressure Poisson equation, imported when a
@@ -44,17 +43,17 @@ AMG_MIN_UNKNOWNS = 1000
 
 
 @particle_loop(fastmath=False)
-def _row_counts(start, r, re, counts):
+def _row_counts(start, w, counts):
     for i in prange(counts.shape[0] - 1):
         m = 1
         for q in range(start[i], start[i + 1]):
-            if r[q] > 0.0 and r[q] < re:  # the test of the fill (weight > 0): no slot left unwritten
+            if w[q] > 0.0:  # the test of the fill: no slot left unwritten
                 m += 1
         counts[i + 1] = m
 
 
 @particle_loop(fastmath=False)
-def _fill_viscosity(start, nbr, r, re, eta, rho, coef_dt, ws, indptr, indices, data):
+def _fill_viscosity(start, nbr, wl, eta, rho, coef_dt, ws, indptr, indices, data):
     n = eta.shape[0]
     for i in prange(n):
         pos = indptr[i]
@@ -62,7 +61,7 @@ def _fill_viscosity(start, nbr, r, re, eta, rho, coef_dt, ws, indptr, indices, d
         diag = rho[i] + coef_dt * eta[i] * ws[i, WS_ZV]
         m = 1
         for q in range(start[i], start[i + 1]):
-            w = weight(r[q], re)
+            w = wl[q]
             if w <= 0.0:
                 continue
             j = nbr[q]
@@ -74,16 +73,17 @@ def _fill_viscosity(start, nbr, r, re, eta, rho, coef_dt, ws, indptr, indices, d
         data[pos] = diag
 
 
-def viscosity_matrix(nl, re, eta, rho, coef_dt, ws) -> sp.csr_matrix:
-    """(rho_i I - dt L_eta) with no-slip walls; L uses the harmonic mean of eta."""
+def viscosity_matrix(nl, wl, eta, rho, coef_dt, ws) -> sp.csr_matrix:
+    """(rho_i I - dt L_eta) with no-slip walls; L uses the harmonic mean of eta. ``wl``: the pair
+    weights of ``nl`` for re_lap (kernel.pair_weights)."""
     n = eta.shape[0]
     counts = np.zeros(n + 1, np.int64)
-    _row_counts(nl.start, nl.r, re, counts)
+    _row_counts(nl.start, wl, counts)
     indptr = np.cumsum(counts)
     nnz = int(indptr[-1])
     indices = np.empty(nnz, np.int64)
     data = np.empty(nnz)
-    _fill_viscosity(nl.start, nl.nbr, nl.r, re, eta, rho, coef_dt, ws, indptr, indices, data)
+    _fill_viscosity(nl.start, nl.nbr, wl, eta, rho, coef_dt, ws, indptr, indices, data)
     return sp.csr_matrix((data, indices, indptr), shape=(n, n))
 
 
@@ -129,14 +129,14 @@ def solve_spd(a: sp.csr_matrix, b: np.ndarray, x0: np.ndarray, rtol: float, maxi
 
 
 @particle_loop(fastmath=False)
-def _pressure_row_pointers(start, nbr, r, re, surface, indptr):
+def _pressure_row_pointers(start, nbr, wl, surface, indptr):
     n = surface.shape[0]
     for i in prange(n):
         m = 1
         if not surface[i]:
             for q in range(start[i], start[i + 1]):
                 # same test as the fill (weight > 0), so no slot is left unwritten
-                if r[q] > 0.0 and r[q] < re and not surface[nbr[q]]:
+                if wl[q] > 0.0 and not surface[nbr[q]]:
                     m += 1
         indptr[i + 1] = m
     indptr[0] = 0
@@ -145,7 +145,7 @@ def _pressure_row_pointers(start, nbr, r, re, surface, indptr):
 
 
 @particle_loop(fastmath=False)
-def _fill_pressure_rows(start, nbr, r, re, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws,
+def _fill_pressure_rows(start, nbr, wl, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws,
                         indptr, indices, data):
     n = surface.shape[0]
     for i in prange(n):
@@ -158,7 +158,7 @@ def _fill_pressure_rows(start, nbr, r, re, surface, rho, coef, diag_extra, ghost
         wsum = ws[i, WS_ZL]  # wall neighbours are not missing
         m = 1
         for q in range(start[i], start[i + 1]):
-            w = weight(r[q], re)
+            w = wl[q]
             if w <= 0.0:
                 continue
             wsum += w
@@ -519,24 +519,25 @@ class PressureSolver:
         self.builds = 0
         self.iterations = 0
 
-    def assemble(self, nl, re, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws) -> None:
+    def assemble(self, nl, wl, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws) -> None:
         """A p = b with A_ii = c sum k_ij w_ij + diag_extra (+ p = 0 ghosts for missing neighbours when
         ``ghost_n0`` > 0), A_ij = -c k_ij w_ij, k_ij = 2/(rho_i + rho_j), over interior particles; a
         free-surface particle gets the row (surface_diag/rho_i + diag_extra) p_i = 0 (``surface_diag``
-        only scales it like an interior diagonal)."""
+        only scales it like an interior diagonal). ``wl``: the pair weights of ``nl`` for re_lap
+        (kernel.pair_weights)."""
         n = surface.shape[0]
         self.n = n
         self.surface = surface
         self.indptr = _grown(self.indptr, n + 1)
         if self.vectors.shape[1] < n:
             self.vectors = np.empty((7, int(n * 1.25) + 16))
-        _pressure_row_pointers(nl.start, nl.nbr, nl.r, re, surface, self.indptr[:n + 1])
+        _pressure_row_pointers(nl.start, nl.nbr, wl, surface, self.indptr[:n + 1])
         self.nnz = int(self.indptr[n])
         if self.nnz >= np.iinfo(INDEX).max:
             raise ValueError(f"pressure matrix with {self.nnz} entries exceeds the {INDEX.__name__} CSR index")
         self.indices = _grown(self.indices, self.nnz)
         self.data = _grown(self.data, self.nnz)
-        _fill_pressure_rows(nl.start, nl.nbr, nl.r, re, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws,
+        _fill_pressure_rows(nl.start, nl.nbr, wl, surface, rho, coef, diag_extra, ghost_n0, surface_diag, ws,
                             self.indptr, self.indices, self.data)
 
     @property

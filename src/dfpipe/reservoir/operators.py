@@ -33,23 +33,25 @@ from dfpipe.reservoir.walls import (
 
 
 @particle_loop(fastmath=False)
-def number_density(start, r, re_n, ws, out):
+def number_density(start, w, ws, out):
+    """n_i = sum_j w_ij + wall weight; ``w``: kernel.pair_weights of the list for re_n."""
     for i in prange(out.shape[0]):
         s = ws[i, WS_ZN]
         for k in range(start[i], start[i + 1]):
-            s += weight(r[k], re_n)
+            s += w[k]
         out[i] = s
 
 
 @particle_loop(fastmath=False)
-def divergence(vel, start, nbr, rx, ry, r, re_g, n0_g, ws, wall_vel_offset, out):
-    """(d/n0) sum (u_j - u_i).r_ij w/r^2; the wall term uses u_i - wall_vel_offset (see solver.py)."""
+def divergence(vel, start, nbr, rx, ry, r, wg, n0_g, ws, wall_vel_offset, out):
+    """(d/n0) sum (u_j - u_i).r_ij w/r^2; the wall term uses u_i - wall_vel_offset (see solver.py).
+    ``wg``: kernel.pair_weights for re_g (pairs of zero weight add nothing and are skipped)."""
     for i in prange(out.shape[0]):
         s = 0.0
         for k in range(start[i], start[i + 1]):
-            if r[k] < re_g:
+            if wg[k] > 0.0:
                 j = nbr[k]
-                s += ((vel[j, 0] - vel[i, 0]) * rx[k] + (vel[j, 1] - vel[i, 1]) * ry[k]) * weight(r[k], re_g) / (r[k] * r[k])
+                s += ((vel[j, 0] - vel[i, 0]) * rx[k] + (vel[j, 1] - vel[i, 1]) * ry[k]) * wg[k] / (r[k] * r[k])
         s -= (vel[i, 0] - wall_vel_offset[0]) * ws[i, WS_GX] + (vel[i, 1] - wall_vel_offset[1]) * ws[i, WS_GY]
         out[i] = 2.0 / n0_g * s
 
@@ -78,8 +80,9 @@ def _wall_gradient_direct(i, pi, pmin, rhoi, gravity, wcount, wdist, wnx, wny, l
 
 
 @particle_loop(fastmath=False)
-def pressure_gradient(p, rho, gravity, start, nbr, rx, ry, r, re_g, n0_g, ws, wcount, wdist, wnx, wny, l0, grad):
-    """grad p with the minimum-pressure form (Koshizuka 1998) and hydrostatic wall pressure."""
+def pressure_gradient(p, rho, gravity, start, nbr, rx, ry, r, wg, re_g, n0_g, ws, wcount, wdist, wnx, wny, l0, grad):
+    """grad p with the minimum-pressure form (Koshizuka 1998) and hydrostatic wall pressure;
+    ``wg``: kernel.pair_weights for re_g."""
     gnorm = max(np.sqrt(gravity[0] ** 2 + gravity[1] ** 2), 1e-12)
     for i in prange(p.shape[0]):
         pmin = p[i]
@@ -89,8 +92,8 @@ def pressure_gradient(p, rho, gravity, start, nbr, rx, ry, r, re_g, n0_g, ws, wc
         gx = 0.0
         gy = 0.0
         for k in range(start[i], start[i + 1]):
-            if r[k] < re_g:
-                f = (p[nbr[k]] - pmin) * weight(r[k], re_g) / (r[k] * r[k])
+            if wg[k] > 0.0:
+                f = (p[nbr[k]] - pmin) * wg[k] / (r[k] * r[k])
                 gx += f * rx[k]
                 gy += f * ry[k]
         if wcount[i] > 0 and p[i] < rho[i] * gnorm * re_g:
@@ -143,17 +146,18 @@ def wall_load(p, vel, eta, wcount, wdist, wnx, wny, wgrp, group, table, inv_dx, 
 
 
 @particle_loop(fastmath=False)
-def shear_rate(vel, start, nbr, rx, ry, r, re_g, n0_g, ws, out):
-    """gammadot = sqrt(2 D:D), D = sym(grad u), grad u from the MPS gradient model (no-slip walls)."""
+def shear_rate(vel, start, nbr, rx, ry, r, wg, n0_g, ws, out):
+    """gammadot = sqrt(2 D:D), D = sym(grad u), grad u from the MPS gradient model (no-slip walls);
+    ``wg``: kernel.pair_weights for re_g."""
     for i in prange(out.shape[0]):
         a = 0.0  # du/dx
         b = 0.0  # du/dy
         c = 0.0  # dv/dx
         d = 0.0  # dv/dy
         for k in range(start[i], start[i + 1]):
-            if r[k] < re_g:
+            if wg[k] > 0.0:
                 j = nbr[k]
-                f = weight(r[k], re_g) / (r[k] * r[k])
+                f = wg[k] / (r[k] * r[k])
                 du = vel[j, 0] - vel[i, 0]
                 dv = vel[j, 1] - vel[i, 1]
                 a += du * rx[k] * f
@@ -195,13 +199,14 @@ def plain_gradient(phi, start, nbr, rx, ry, r, re_g, n0_g, out):
 
 
 @particle_loop(fastmath=False)
-def viscous_acceleration(vel, eta, rho, start, nbr, r, re_lap, coef, ws, acc):
-    """Explicit viscous acceleration, harmonic-mean pair viscosity, no-slip walls."""
+def viscous_acceleration(vel, eta, rho, start, nbr, wl, coef, ws, acc):
+    """Explicit viscous acceleration, harmonic-mean pair viscosity, no-slip walls; ``wl``:
+    kernel.pair_weights for re_lap."""
     for i in prange(vel.shape[0]):
         ax = 0.0
         ay = 0.0
         for k in range(start[i], start[i + 1]):
-            w = weight(r[k], re_lap)
+            w = wl[k]
             if w > 0.0:
                 j = nbr[k]
                 e = 2.0 * eta[i] * eta[j] / (eta[i] + eta[j])

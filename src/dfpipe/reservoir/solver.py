@@ -22,7 +22,7 @@ from dfpipe.dispatch import jit, use_parallel
 from dfpipe.errors import SolverError
 from dfpipe.reservoir import linear
 from dfpipe.reservoir.collision import collide
-from dfpipe.reservoir.kernel import Reference, make_reference
+from dfpipe.reservoir.kernel import Reference, make_reference, pair_weights
 from dfpipe.reservoir.material import effective_viscosity
 from dfpipe.reservoir.neighbours import NeighbourList
 from dfpipe.reservoir.operators import (
@@ -239,6 +239,8 @@ class MPS:
         self.coef = self.ref.lap_coef / l0**2
         self.gravity = np.asarray(settings.gravity, dtype=float)
         self.nl = NeighbourList(self.re_lap, settings.period)
+        self._w_lap = self._w_g = self._w_n = np.empty(0)
+        self.w_lap = self.w_g = self.w_n = self._w_lap  # pair weights of the list per radius (_build_neighbours)
         self.contacts = Contacts()
         self.time = 0.0
         self.counters = Counters()
@@ -276,7 +278,24 @@ class MPS:
             return
         self.contacts.update(self.pos, self.walls, self.re_lap)
         self.contacts.sum_up(self.ref, self.s.l0)
-        self.nl.build(self.pos)
+        self._build_neighbours()
+
+    def _build_neighbours(self) -> None:
+        """Neighbour list at the current positions and its pair weights for each operator radius
+        (one array when the radii are equal, as by default)."""
+        nl = self.nl
+        nl.build(self.pos)
+        pairs = int(nl.start[-1])
+        if self._w_lap.shape[0] < pairs:
+            self._w_lap = np.empty(int(pairs * 1.25) + 16)
+            self._w_g = self._w_lap if self.re_g == self.re_lap else np.empty_like(self._w_lap)
+            self._w_n = self._w_lap if self.re_n == self.re_lap else np.empty_like(self._w_lap)
+        self.w_lap, self.w_g, self.w_n = self._w_lap[:pairs], self._w_g[:pairs], self._w_n[:pairs]
+        pair_weights(nl.r[:pairs], self.re_lap, self.w_lap)
+        if self.re_g != self.re_lap:
+            pair_weights(nl.r[:pairs], self.re_g, self.w_g)
+        if self.re_n != self.re_lap:
+            pair_weights(nl.r[:pairs], self.re_n, self.w_n)
 
     # -- time step ------------------------------------------------------------------
     def time_step(self, t_stop: float | None = None) -> float:
@@ -320,13 +339,13 @@ class MPS:
         inv_dx = 1.0 / ref.table_dx
         nl, c = self.nl, self.contacts
         # 1. viscosity
-        shear_rate(self.vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, ref.n0_g, c.sums, self.gammadot)
+        shear_rate(self.vel, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g, ref.n0_g, c.sums, self.gammadot)
         effective_viscosity(self.gammadot, self.phase, self.mat.eta_b, self.mat.tau_b, s.regularisation, self.eta)
         stiffness = dt * self.coef * ref.n0_lap * _largest_ratio(self.eta, self.rho) * 2.0
         vit = 0
         implicit = stiffness > s.explicit_viscosity_limit
         if implicit:
-            a = linear.viscosity_matrix(nl, self.re_lap, self.eta, self.rho, dt * self.coef, c.sums)
+            a = linear.viscosity_matrix(nl, self.w_lap, self.eta, self.rho, dt * self.coef, c.sums)
             ustar = self._ustar
             for d in range(2):
                 rhs = self.rho * (self.vel[:, d] + dt * self.gravity[d])
@@ -335,7 +354,7 @@ class MPS:
                 if res > 10 * s.viscosity_rtol:
                     raise SolverError(f"viscosity solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
         else:
-            viscous_acceleration(self.vel, self.eta, self.rho, nl.start, nl.nbr, nl.r, self.re_lap, self.coef,
+            viscous_acceleration(self.vel, self.eta, self.rho, nl.start, nl.nbr, self.w_lap, self.coef,
                                  c.sums, self._work)
             ustar = self._ustar
         t1 = time.perf_counter()
@@ -354,15 +373,15 @@ class MPS:
             self.pos[:, 0] %= s.period
         t2 = time.perf_counter()
         # 3. neighbours, number density, free surface
-        nl.build(self.pos)
-        number_density(nl.start, nl.r, self.re_n, c.sums, self.n)
+        self._build_neighbours()
+        number_density(nl.start, self.w_n, c.sums, self.n)
         self.surface = self.n < s.surface_beta * ref.n0_n
         t3 = time.perf_counter()
         # 4. pressure
         pit = self._solve_pressure(ustar, dt)
         t4 = time.perf_counter()
         # 5. correction
-        pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g,
+        pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g, self.re_g,
                           ref.n0_g, c.sums, c.count, c.dist, c.nx, c.ny, l0, self.grad)
         if s.corrected_gradient:
             corrected_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g,
@@ -416,10 +435,10 @@ class MPS:
             self.p[:] = 0.0
             return 0
         # one row per particle, identity rows on the free surface (p = 0): see linear.PressureSolver
-        ps.assemble(nl, self.re_lap, self.surface, self.rho, self.coef, s.compressibility / dt**2,
+        ps.assemble(nl, self.w_lap, self.surface, self.rho, self.coef, s.compressibility / dt**2,
                     ref.n0_lap if s.surface_ghosts else 0.0, self.coef * ref.n0_lap, c.sums)
         div = ps.rhs  # the divergence goes through the right-hand-side buffer, then the source replaces it
-        divergence(ustar, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, ref.n0_g, c.sums, dt * self.gravity, div)
+        divergence(ustar, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g, ref.n0_g, c.sums, dt * self.gravity, div)
         if not s.relaxation_near_surface:  # a truncated stencil's density deficit is no compression
             # (docs/reservoir.md); otherwise _relaxed stays all True from set_particles
             near_surface(nl.start, nl.nbr, nl.r, self.re_g, self.surface, self._relaxed)
