@@ -9,7 +9,7 @@ of the fastest-rising particle up to its peak upward speed (pressure, number den
 free-surface flag, wall contacts), with the ballistic height v^2/(2 g) of that speed.
 
 Run: PYTHONPATH=src python benchmarks/reservoir_splash_origin.py [--l0 0.04] [--tau 3] [--eta 0.01]
-     [--still-water]
+     [--still-water] [--gamma G]
 Writes benchmarks/results/reservoir_splash_origin.md (one section per run, replacing a section of
 the same settings).
 """
@@ -77,11 +77,13 @@ def _fmt(r):
             f"{r[7]:.0f} | {r[8]:.3f} | {r[9]} | {'debris' if r[10] else 'water'} | {r[11]} |")
 
 
-def run(l0, tau, eta, still_water):
+def run(l0, tau, eta, still_water, gamma=None):
     numba.set_num_threads(1)
     numerics = {"l0": l0}
     if still_water:
         numerics.update(pressure_scheme="still_water", density_relaxation=solver.STILL_WATER_RELAXATION)
+    if gamma is not None:
+        numerics["density_relaxation"] = gamma
     b = validate({"debris": {"concentration_law": {"alpha": 0.0181, "beta": 25.7}}, "numerics": numerics},
                  "reservoir.schema.yaml", "benchmark")
     t0 = time.perf_counter()
@@ -94,7 +96,8 @@ def run(l0, tau, eta, still_water):
     history = w.riser[max(peak - 40, 0):peak + 1:4]
     vmax = w.riser[peak][4]
     by_pressure = sum(1 for r in top if r[6] > r[5])
-    name = f"tau_B {tau:g} Pa, eta_B {eta:g} Pa s, l0 {l0:g} m, {'still water' if still_water else 'standard'}"
+    name = (f"tau_B {tau:g} Pa, eta_B {eta:g} Pa s, l0 {l0:g} m, {'still water' if still_water else 'standard'}"
+            + (f", density_relaxation {gamma:g}" if gamma is not None else ""))
     text = [f"## {name}", "",
             f"{len(gains)} steps watched, {wall:.1f} s. Largest height of a particle above the flow "
             f"{float(ds['max_height_above_flow']):.3f} m (crest 0.3 m). Fastest upward speed {vmax:.2f} m/s at "
@@ -114,8 +117,9 @@ def main(argv=None):
     ap.add_argument("--tau", type=float, default=3.0)
     ap.add_argument("--eta", type=float, default=0.01)
     ap.add_argument("--still-water", action="store_true")
+    ap.add_argument("--gamma", type=float, default=None, help="density_relaxation (default: the scheme's)")
     a = ap.parse_args(argv)
-    name, section = run(a.l0, a.tau, a.eta, a.still_water)
+    name, section = run(a.l0, a.tau, a.eta, a.still_water, a.gamma)
     old = OUT.read_text() if OUT.exists() else ""
     title = "# Reservoir MPS: where the splash comes from\n\n" + __doc__.split("\n\n")[1] + "\n\n"
     sections = [s for s in re.split(r"(?m)^(?=## )", old) if s.startswith("## ") and not s.startswith(f"## {name}\n")]

@@ -16,6 +16,9 @@
    in the default reservoir section, l0 = 0.04 m, dt = 2.5e-4 s, 2 s: wall-time ratio.
 
 Run: PYTHONPATH=src python benchmarks/reservoir_throughput.py [--study-sizes-only]
+     PYTHONPATH=src python benchmarks/reservoir_throughput.py --side-by-side OTHER_CHECKOUT/src [--reps 3]
+     (the study sizes of item 4 with this build and another, alternating: a speed change measured
+     against its baseline on the same machine state)
 Writes benchmarks/results/reservoir_throughput.{csv,md}. The machine has 2 cores shared with
 other work: wall times are noisy (+-20 % or worse under load).
 """
@@ -120,7 +123,7 @@ def stiff_ratio():
     return rows
 
 
-def study_size(l0, warm=400, steps=200):
+def study_size(l0, warm=400, steps=200, profile=True):
     import cProfile
     import pstats
 
@@ -147,7 +150,16 @@ def study_size(l0, warm=400, steps=200):
         m.step()
     wall = time.perf_counter() - t0
     busy1, own1 = cpu_ticks()
+    ksteps = m.counters.particle_steps - k0  # before the profiled batch below adds its own steps
+    iterations, solves = ps.iterations - it0, ps.solves - s0
     tm = dict(m.counters.timings)
+    own = own1 - own0
+    row = {"case": f"reservoir_lab section l0={l0:g}, 1 thread", "particles": m.pos.shape[0], "steps": steps,
+           "wall_time_s": wall, "mps_per_s": ksteps / wall, "mps_per_s_cpu": ksteps / max(own, 1e-9),
+           "cg_iterations_per_step": iterations / max(solves, 1),
+           "other_load_cores": round(max((busy1 - busy0) - own, 0.0) / wall, 2)}
+    if not profile:
+        return row
     prof = cProfile.Profile()  # a second, profiled batch for the function-level picture
     prof.enable()
     for _ in range(steps // 2):
@@ -156,18 +168,58 @@ def study_size(l0, warm=400, steps=200):
     st = pstats.Stats(prof)
     total = sum(v[2] for v in st.stats.values())
     top = sorted(((v[2], f"{Path(k[0]).stem}.{k[2]}") for k, v in st.stats.items()), reverse=True)[:6]
-    ksteps = m.counters.particle_steps - k0
-    own = own1 - own0
     total_t = sum(tm.values())
-    return {"case": f"reservoir_lab section l0={l0:g}, 1 thread", "particles": m.pos.shape[0], "steps": steps,
-            "wall_time_s": wall, "mps_per_s": ksteps / wall, "mps_per_s_cpu": ksteps / max(own, 1e-9),
-            "cg_iterations_per_step": (ps.iterations - it0) / max(ps.solves - s0, 1),
-            "other_load_cores": round(max((busy1 - busy0) - own, 0.0) / wall, 2),
-            "phase_shares": ", ".join(f"{k} {v / total_t:.0%}" for k, v in tm.items()),
+    return {**row, "phase_shares": ", ".join(f"{k} {v / total_t:.0%}" for k, v in tm.items()),
             "top_functions": ", ".join(f"{n} {t / total:.0%}" for t, n in top)}
 
 
+def side_by_side(baseline_src: str, reps: int = 3, sizes=(0.02, 0.01)):
+    """The study sizes measured alternately with this tree's dfpipe and another source tree's
+    (``baseline_src``: a checkout's ``src`` folder), each measurement a fresh process, so both see
+    the same machine state; writes reservoir_throughput_side_by_side.{csv,md} (median and best)."""
+    import json
+    import statistics
+    import subprocess
+
+    here = Path(__file__).resolve().parent
+    trees = {"current": str(here.parent / "src"), "baseline": str(Path(baseline_src).resolve())}
+    code = (f"import sys, json; sys.path.insert(0, {str(here)!r}); import reservoir_throughput as t; "
+            "print('ROW', json.dumps(t.study_size(float(sys.argv[1]), warm=400, steps=400, profile=False)))")
+    runs = []
+    for l0 in sizes:
+        for rep in range(reps):
+            for label, src in trees.items():
+                out = subprocess.run([sys.executable, "-c", code, str(l0)], capture_output=True, text=True,
+                                     env={**os.environ, "PYTHONPATH": src}, check=True).stdout
+                row = json.loads(out.split("ROW ", 1)[1])
+                runs.append({"build": label, "l0": l0, "rep": rep, **row})
+                print(f"{label:8s} l0={l0:g} rep {rep}: {row['mps_per_s_cpu']:.3g} particle-steps/s (CPU)", flush=True)
+    df = pd.DataFrame(runs)
+    summary = (df.groupby(["l0", "build"]).agg(particles=("particles", "first"),
+                                                median_mps_cpu=("mps_per_s_cpu", "median"),
+                                                best_mps_cpu=("mps_per_s_cpu", "max"),
+                                                median_mps_wall=("mps_per_s", "median"),
+                                                cg_iterations_per_step=("cg_iterations_per_step", "mean"),
+                                                other_load_cores=("other_load_cores", "max")).reset_index())
+    base = summary[summary.build == "baseline"].set_index("l0")["median_mps_cpu"]
+    summary["speed_up_median"] = summary.apply(lambda r: r.median_mps_cpu / base[r.l0], axis=1)
+    df.to_csv(OUT / "reservoir_throughput_side_by_side.csv", index=False)
+    (OUT / "reservoir_throughput_side_by_side.md").write_text(
+        "# Reservoir MPS at the study's sizes: this build against a baseline, side by side\n\n"
+        f"reservoir_lab section (tau_B 3 Pa, eta_B 0.01 Pa s, theta 10 deg, h 0.18 m), 1 thread, 400 timed steps "
+        f"after 400 warm-up steps, each run a fresh process, the two builds alternating, {reps} runs each "
+        f"(baseline: {baseline_src}). Particle-steps per second of CPU time of the process; target 1e6.\n\n"
+        + summary.to_markdown(index=False, floatfmt=".4g") + "\n\n## Runs\n\n" + df.to_markdown(index=False, floatfmt=".4g")
+        + "\n")
+    print(summary.to_string())
+
+
 def main():
+    if "--side-by-side" in sys.argv:
+        k = sys.argv.index("--side-by-side")
+        reps = int(sys.argv[sys.argv.index("--reps") + 1]) if "--reps" in sys.argv else 3
+        side_by_side(sys.argv[k + 1], reps)
+        return
     column_model(0.1).run_until(0.01)  # compile
     if "--study-sizes-only" in sys.argv and (OUT / "reservoir_throughput.csv").exists():
         old = pd.read_csv(OUT / "reservoir_throughput.csv")
