@@ -5,18 +5,18 @@
 l0:
   0.04:
     cases: 13
-    capture_rate: 0.2765
+    capture_rate: 0.1678
     capture_rate_debris: 0.1041
     peak_horizontal_load: 0.8268
     peak_vertical_load: 0.8096
   0.02:
     cases: 13
-    capture_rate: 0.1383
+    capture_rate: 0.1377
     capture_rate_debris: 0.2043
     peak_horizontal_load: 0.6162
     peak_vertical_load: 0.5975
   0.01:
-    cases: 9
+    cases: 13
     capture_rate: 0.09737
     capture_rate_debris: 0.1573
     peak_horizontal_load: 0.4357
