@@ -398,8 +398,10 @@ def use_parallel(n_particles: int, minimum: int) -> bool:
 
 
 def parallel_chosen() -> bool:
-    """Whether the particle loops now run their parallel build (the last ``use_parallel`` choice)."""
-    return _state["parallel"]
+    """Whether the particle loops now run their parallel build: the forced build if one is forced
+    (``forced``), else the last ``use_parallel`` choice."""
+    force = _state["force"]
+    return force == "parallel" if force is not None else _state["parallel"]
 
 
 @contextlib.contextmanager

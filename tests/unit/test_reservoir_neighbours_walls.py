@@ -23,7 +23,7 @@ def test_neighbour_list_holds_exactly_the_pairs_within_the_radius(counting, peri
     rng = np.random.default_rng(3)
     pos = rng.random((400, 2)) * [1.0, 0.6]
     re = 0.071
-    if counting:  # the two-pass search of the parallel build, forced on in its serial build
+    if counting:  # the two-pass search of the parallel build, taken whatever the thread count
         monkeypatch.setattr(neighbours, "SERIAL_BELOW", 0)
         monkeypatch.setattr(neighbours, "parallel_chosen", lambda: True)
     nl = NeighbourList(re, period)
@@ -39,6 +39,47 @@ def test_neighbour_list_holds_exactly_the_pairs_within_the_radius(counting, peri
             assert nl.r[q] == pytest.approx(np.hypot(*d[i, j]), abs=1e-15)
     assert got == expected
     assert nl.start[-1] == len(expected)
+    for i in range(len(pos)):  # the order of each row is part of the contract (sums in a fixed order)
+        assert list(nl.nbr[nl.start[i]:nl.start[i + 1]]) == _visit_order(pos, i, re, period, d)
+
+
+def _visit_order(pos, i, re, period, d):
+    """Neighbours of i in the documented order: cell rows y-1, y, y+1; in each row the cells x-1,
+    x, x+1 (periodic: wrapped, each cell once); within a cell by particle index."""
+    if period:
+        ncx = max(1, int(period / re))
+        cell_x = period / ncx
+        if ncx < 3:
+            ncx, cell_x = 1, period
+        cx = np.minimum(np.maximum(((pos[:, 0] % period) / cell_x).astype(int), 0), ncx - 1)
+    else:
+        cell_x = re
+        ncx = int((pos[:, 0].max() - pos[:, 0].min()) / re) + 1
+        cx = np.minimum(((pos[:, 0] - pos[:, 0].min()) / re).astype(int), ncx - 1)
+    cy = ((pos[:, 1] - pos[:, 1].min()) / cell_x).astype(int)  # periodic lists use the x cell size in y too
+    order = []
+    for oy in (-1, 0, 1):
+        seen = set()
+        for ox in (-1, 0, 1):
+            x = (cx[i] + ox) % ncx if period else cx[i] + ox
+            if x in seen:
+                continue
+            seen.add(x)
+            for j in np.nonzero((cy == cy[i] + oy) & (cx == x))[0]:
+                if j != i and (d[i, j] ** 2).sum() < re * re:
+                    order.append(int(j))
+    return order
+
+
+def test_periodic_neighbour_list_with_fewer_than_three_cells_sees_each_pair_once():
+    rng = np.random.default_rng(5)
+    re = 0.071
+    pos = rng.random((120, 2)) * [0.15, 0.4]  # period 0.15 m: two cells of re, so one periodic cell
+    nl = NeighbourList(re, 0.15)
+    nl.build(pos)
+    expected, d = _brute_pairs(pos, re, 0.15)
+    got = [(i, int(j)) for i in range(len(pos)) for j in nl.nbr[nl.start[i]:nl.start[i + 1]]]
+    assert len(got) == len(set(got)) and set(got) == expected
 
 
 def _brute_contacts(p, seg, reach):

@@ -335,6 +335,8 @@ class MPS:
             return StepInfo(dt, 0, 0, False, 0)
         t0 = time.perf_counter()
         dt = self.time_step(t_stop)
+        if self._ustar.shape != self.vel.shape:  # the arrays are public: a caller may have replaced vel
+            self._ustar = np.zeros_like(self.vel)
         s, ref, l0 = self.s, self.ref, self.s.l0
         inv_dx = 1.0 / ref.table_dx
         nl, c = self.nl, self.contacts

@@ -58,14 +58,15 @@ def wall_contacts(pos, geom, seg_group, reach, count, dist, nx, ny, grp):
     or y can give neither a face contact (|distance| < reach) nor a corner (end point nearer than
     reach), so it is skipped before any arithmetic."""
     n = pos.shape[0]
+    box = reach * (1.0 + 1e-9)  # a margin far above round-off: only segments clearly out of reach are skipped
     for i in prange(n):
         px, py = pos[i, 0], pos[i, 1]
         m = 0
         best = reach
         bnx, bny, bg = 0.0, 0.0, -1
         for s in range(geom.shape[0]):
-            if (px < geom[s, G_XMIN] - reach or px > geom[s, G_XMAX] + reach
-                    or py < geom[s, G_YMIN] - reach or py > geom[s, G_YMAX] + reach):
+            if (px < geom[s, G_XMIN] - box or px > geom[s, G_XMAX] + box
+                    or py < geom[s, G_YMIN] - box or py > geom[s, G_YMAX] + box):
                 continue
             ax, ay, tx, ty = geom[s, G_AX], geom[s, G_AY], geom[s, G_TX], geom[s, G_TY]
             t = ((px - ax) * tx + (py - ay) * ty) / geom[s, G_LEN2]
