@@ -118,3 +118,35 @@ def test_wall_contacts_match_the_plain_rule_for_every_particle():
         assert c.count[i] == len(expected), i
         assert np.allclose(c.dist[i, :c.count[i]], expected, rtol=0, atol=1e-14), i
     assert (c.count > 0).sum() > 100  # the sample reaches the walls
+
+
+def test_kept_viscosity_buffers_give_the_fresh_solution_after_the_particle_set_changes():
+    """The implicit viscous step keeps its CSR and CG arrays between steps: after a larger and then
+    a smaller particle set, a kept solver must solve exactly as a fresh one, and the solution must
+    satisfy the system (checked with the scipy copy of the matrix)."""
+    from dfpipe.reservoir import linear
+    from dfpipe.reservoir.kernel import pair_weights
+
+    def system(nx, ny):
+        x, y = np.meshgrid(np.arange(nx) * 0.01, np.arange(ny) * 0.01)
+        pos = np.c_[x.ravel(), y.ravel()] + np.random.default_rng(nx).uniform(-1e-3, 1e-3, (nx * ny, 2))
+        nl = NeighbourList(0.021)
+        nl.build(pos)
+        w = np.empty(nl.start[-1])
+        pair_weights(nl.r[:nl.start[-1]], 0.021, w)
+        eta = np.linspace(1.0, 300.0, len(pos))
+        return nl, w, eta, np.full(len(pos), 1500.0), np.zeros((len(pos), 12)), np.sin(pos[:, 0] * 50) * 1e3
+
+    kept = linear.ViscositySolver()
+    for nx, ny in ((10, 8), (16, 14), (9, 7)):
+        nl, w, eta, rho, ws, b = system(nx, ny)
+        kept.assemble(nl, w, eta, rho, 2.0, ws)
+        x_kept = np.zeros(len(b))
+        kept.solve(b, x_kept, 1e-10, 1000)
+        fresh = linear.ViscositySolver()
+        fresh.assemble(nl, w, eta, rho, 2.0, ws)
+        x_fresh = np.zeros(len(b))
+        it, res = fresh.solve(b, x_fresh, 1e-10, 1000)
+        assert np.array_equal(x_kept, x_fresh)
+        a = linear.viscosity_matrix(nl, w, eta, rho, 2.0, ws)
+        assert res <= 1e-10 and np.linalg.norm(a @ x_fresh - b) <= 1e-9 * np.linalg.norm(b)

@@ -34,6 +34,7 @@ def _pyamg():
 # CSR index type of the CG kernels: unsigned, so numba's loads skip the negative-index wrap-around
 # test (sparse products and Gauss-Seidel sweeps run 1.6-2x faster than with int64)
 INDEX = np.uint32
+INDEX_MAX = int(np.iinfo(INDEX).max)  # the most CSR entries a system may have
 # below this the Jacobi-PCG is cheaper than AMG with a kept hierarchy. The reservoir section at
 # l0 = 0.02 m (1,446 particles, 1 thread, interleaved 20-step batches on a loaded machine, CPU time):
 # Jacobi 51.9 CG iterations and 9.9 ms a step, AMG 4.2 iterations (15 builds in 600 steps) and
@@ -74,17 +75,66 @@ def _fill_viscosity(start, nbr, wl, eta, rho, coef_dt, ws, indptr, indices, data
 
 
 def viscosity_matrix(nl, wl, eta, rho, coef_dt, ws) -> sp.csr_matrix:
-    """(rho_i I - dt L_eta) with no-slip walls; L uses the harmonic mean of eta. ``wl``: the pair
-    weights of ``nl`` for re_lap (kernel.pair_weights)."""
-    n = eta.shape[0]
-    counts = np.zeros(n + 1, np.int64)
-    _row_counts(nl.start, wl, counts)
-    indptr = np.cumsum(counts)
-    nnz = int(indptr[-1])
-    indices = np.empty(nnz, np.int64)
-    data = np.empty(nnz)
-    _fill_viscosity(nl.start, nl.nbr, wl, eta, rho, coef_dt, ws, indptr, indices, data)
-    return sp.csr_matrix((data, indices, indptr), shape=(n, n))
+    """(rho_i I - dt L_eta) with no-slip walls as a scipy matrix (a copy; diagnostics and tests); L uses
+    the harmonic mean of eta. ``wl``: the pair weights of ``nl`` for re_lap (kernel.pair_weights).
+    The solver assembles the same matrix in place (:class:`ViscositySolver`)."""
+    vs = ViscositySolver()
+    vs.assemble(nl, wl, eta, rho, coef_dt, ws)
+    n, nnz = vs.n, vs.nnz
+    return sp.csr_matrix((vs.data[:nnz].copy(), vs.indices[:nnz].copy(), vs.indptr[:n + 1].copy()), shape=(n, n))
+
+
+@jit
+def _offsets(counts, indptr):
+    """indptr = cumulative sum of the row lengths ``counts`` (counts[0] = 0), in the CSR index type."""
+    total = 0
+    for i in range(counts.shape[0]):
+        total += counts[i]
+        indptr[i] = total
+
+
+class ViscositySolver:
+    """The implicit viscous step of one particle set, step after step: the matrix of
+    :func:`viscosity_matrix` assembled into CSR arrays kept (with spare room) between steps, and one
+    Jacobi-PCG per velocity component in kept work arrays (no scipy matrix, no per-step allocation
+    beyond growth; the same arithmetic as ``solve_spd(viscosity_matrix(...))``)."""
+
+    def __init__(self):
+        self.counts = np.zeros(1, np.int64)
+        self.indptr = np.zeros(1, INDEX)
+        self.indices = np.zeros(0, INDEX)
+        self.data = np.zeros(0)
+        self.work = np.zeros((5, 0))
+        self.n = self.nnz = 0
+
+    def assemble(self, nl, wl, eta, rho, coef_dt, ws) -> None:
+        """(rho_i I - dt L_eta) with no-slip walls (``coef_dt`` = dt times the Laplacian coefficient)."""
+        n = eta.shape[0]
+        self.n = n
+        if self.counts.shape[0] < n + 1:
+            m = int(n * 1.25) + 16
+            self.counts = np.zeros(m + 1, np.int64)
+            self.indptr = np.zeros(m + 1, INDEX)
+            self.work = np.empty((5, m))
+        counts, indptr = self.counts[:n + 1], self.indptr[:n + 1]
+        counts[0] = 0
+        _row_counts(nl.start, wl, counts)
+        _offsets(counts, indptr)
+        self.nnz = int(indptr[n])
+        if self.nnz >= INDEX_MAX:
+            raise ValueError(f"viscosity matrix with {self.nnz} entries exceeds the {INDEX.__name__} CSR index")
+        self.indices = _grown(self.indices, self.nnz)
+        self.data = _grown(self.data, self.nnz)
+        _fill_viscosity(nl.start, nl.nbr, wl, eta, rho, coef_dt, ws, indptr, self.indices, self.data)
+
+    def solve(self, b: np.ndarray, x: np.ndarray, rtol: float, maxiter: int) -> tuple[int, float]:
+        """Jacobi-PCG from the initial guess in ``x`` (overwritten with the solution); returns
+        (iterations, relative residual)."""
+        n, nnz = self.n, self.nnz
+        w = self.work[:, :n]
+        it, res = _pcg_jacobi(self.indptr[:n + 1], self.indices[:nnz], self.data[:nnz], b, x, rtol, maxiter,
+                              w[0], w[1], w[2], w[3], w[4])
+        return int(it), float(res)
 
 
 @jit
@@ -533,7 +583,7 @@ class PressureSolver:
             self.vectors = np.empty((7, int(n * 1.25) + 16))
         _pressure_row_pointers(nl.start, nl.nbr, wl, surface, self.indptr[:n + 1])
         self.nnz = int(self.indptr[n])
-        if self.nnz >= np.iinfo(INDEX).max:
+        if self.nnz >= INDEX_MAX:
             raise ValueError(f"pressure matrix with {self.nnz} entries exceeds the {INDEX.__name__} CSR index")
         self.indices = _grown(self.indices, self.nnz)
         self.data = _grown(self.data, self.nnz)

@@ -11,6 +11,21 @@ import numpy as np
 from numba import prange
 
 from dfpipe.dispatch import jit, parallel_chosen
+from dfpipe.errors import SolverError
+
+
+@jit
+def _bounds(pos):
+    """(min x, max x, min y, max y) of the particles in one pass; NaN if any coordinate is NaN."""
+    x0 = x1 = pos[0, 0]
+    y0 = y1 = pos[0, 1]
+    for i in range(pos.shape[0]):
+        x, y = pos[i, 0], pos[i, 1]
+        if x != x or y != y:
+            return np.nan, np.nan, np.nan, np.nan
+        x0, x1 = min(x0, x), max(x1, x)
+        y0, y1 = min(y0, y), max(y1, y)
+    return x0, x1, y0, y1
 
 
 @jit
@@ -189,16 +204,18 @@ class NeighbourList:
     def build(self, pos: np.ndarray) -> None:
         n = pos.shape[0]
         cell = self.radius
+        xmin, xmax, y0, ymax = _bounds(pos) if n else (0.0, 0.0, 0.0, 0.0)
+        if not np.isfinite(xmax - xmin + ymax - y0):
+            raise SolverError("non-finite particle position in the neighbour search")
         if self.period > 0.0:
             x0 = 0.0
             ncx = max(1, int(self.period / cell))
             cell_x = self.period / ncx
         else:
-            x0 = float(pos[:, 0].min()) if n else 0.0
-            ncx = max(1, int((float(pos[:, 0].max()) - x0) / cell) + 1) if n else 1
+            x0 = xmin
+            ncx = max(1, int((xmax - x0) / cell) + 1)
             cell_x = cell
-        y0 = float(pos[:, 1].min()) if n else 0.0
-        ncy = max(1, int((float(pos[:, 1].max()) - y0) / cell) + 1) if n else 1
+        ncy = max(1, int((ymax - y0) / cell) + 1)
         if self.period > 0.0 and ncx < 3:
             # fewer than three periodic cells: fall back to one cell so no pair is seen twice
             ncx, cell_x = 1, self.period

@@ -239,6 +239,7 @@ class MPS:
         self.coef = self.ref.lap_coef / l0**2
         self.gravity = np.asarray(settings.gravity, dtype=float)
         self.nl = NeighbourList(self.re_lap, settings.period)
+        self.viscosity_solver = linear.ViscositySolver()  # CSR and CG buffers of the implicit viscous step
         self._w_lap = self._w_g = self._w_n = np.empty(0)
         self.w_lap = self.w_g = self.w_n = self._w_lap  # pair weights of the list per radius (_build_neighbours)
         self.contacts = Contacts()
@@ -347,11 +348,14 @@ class MPS:
         vit = 0
         implicit = stiffness > s.explicit_viscosity_limit
         if implicit:
-            a = linear.viscosity_matrix(nl, self.w_lap, self.eta, self.rho, dt * self.coef, c.sums)
+            vs = self.viscosity_solver
+            vs.assemble(nl, self.w_lap, self.eta, self.rho, dt * self.coef, c.sums)
             ustar = self._ustar
             for d in range(2):
                 rhs = self.rho * (self.vel[:, d] + dt * self.gravity[d])
-                ustar[:, d], it, res = linear.solve_spd(a, rhs, self.vel[:, d], s.viscosity_rtol, s.max_iterations)
+                x = self.vel[:, d].copy()
+                it, res = vs.solve(rhs, x, s.viscosity_rtol, s.max_iterations)
+                ustar[:, d] = x
                 vit += it
                 if res > 10 * s.viscosity_rtol:
                     raise SolverError(f"viscosity solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
