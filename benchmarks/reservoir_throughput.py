@@ -173,8 +173,9 @@ def study_size(l0, warm=400, steps=200, profile=True):
             "top_functions": ", ".join(f"{n} {t / total:.0%}" for t, n in top)}
 
 
-def side_by_side(baseline_src: str, reps: int = 3, sizes=(0.02, 0.01)):
-    """The study sizes measured alternately with this tree's dfpipe and another source tree's
+def side_by_side(baseline_src: str, reps: int = 3, sizes=(0.04, 0.02, 0.01)):
+    """The study sizes (l0 0.04 m, the default study's, and the two of item 4) measured alternately with
+    this tree's dfpipe and another source tree's
     (``baseline_src``: a checkout's ``src`` folder), each measurement a fresh process, so both see
     the same machine state; writes reservoir_throughput_side_by_side.{csv,md} (median and best)."""
     import json
@@ -184,7 +185,8 @@ def side_by_side(baseline_src: str, reps: int = 3, sizes=(0.02, 0.01)):
     here = Path(__file__).resolve().parent
     trees = {"current": str(here.parent / "src"), "baseline": str(Path(baseline_src).resolve())}
     code = (f"import sys, json; sys.path.insert(0, {str(here)!r}); import reservoir_throughput as t; "
-            "print('ROW', json.dumps(t.study_size(float(sys.argv[1]), warm=400, steps=400, profile=False)))")
+            "l0 = float(sys.argv[1]); n = 2000 if l0 > 0.03 else 400; "
+            "print('ROW', json.dumps(t.study_size(l0, warm=400, steps=n, profile=False)))")
     runs = []
     for l0 in sizes:
         for rep in range(reps):
@@ -207,7 +209,7 @@ def side_by_side(baseline_src: str, reps: int = 3, sizes=(0.02, 0.01)):
     (OUT / "reservoir_throughput_side_by_side.md").write_text(
         "# Reservoir MPS at the study's sizes: this build against a baseline, side by side\n\n"
         f"reservoir_lab section (tau_B 3 Pa, eta_B 0.01 Pa s, theta 10 deg, h 0.18 m), 1 thread, 400 timed steps "
-        f"after 400 warm-up steps, each run a fresh process, the two builds alternating, {reps} runs each "
+        f"(2,000 at l0 0.04 m) after 400 warm-up steps, each run a fresh process, the two builds alternating, {reps} runs each "
         f"(baseline: {baseline_src}). Particle-steps per second of CPU time of the process; target 1e6.\n\n"
         + summary.to_markdown(index=False, floatfmt=".4g") + "\n\n## Runs\n\n" + df.to_markdown(index=False, floatfmt=".4g")
         + "\n")
