@@ -169,16 +169,18 @@ def _correct(ustar, grad, rho, dt, floor, vel, pos):
     return capped
 
 
+@jit(inline="always")
+def _nan_max(m, v):
+    """max(m, v) where a NaN wins (as numpy's max), so a NaN speed reaches the finiteness check."""
+    return v if (v > m or v != v) else m
+
+
 @jit
 def _largest_speed2(a):
     """max_i (a_i0^2 + a_i1^2) (NaN wins)."""
     m = 0.0
     for i in range(a.shape[0]):
-        v = a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1]
-        if v > m or v != v:
-            m = v
-            if v != v:
-                break
+        m = _nan_max(m, a[i, 0] * a[i, 0] + a[i, 1] * a[i, 1])
     return m
 
 
@@ -187,11 +189,7 @@ def _largest_ratio(a, b):
     """max_i a_i/b_i (NaN wins)."""
     m = -np.inf
     for i in range(a.shape[0]):
-        v = a[i] / b[i]
-        if v > m or v != v:
-            m = v
-            if v != v:
-                break
+        m = _nan_max(m, a[i] / b[i])
     return m
 
 
