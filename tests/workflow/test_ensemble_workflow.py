@@ -39,10 +39,14 @@ def _fake_outputs(root, scene, members):
     res = root / "results" / scene
     (res / "ensemble" / "members").mkdir(parents=True, exist_ok=True)
     (res / "ensemble" / "peakFiles").mkdir(parents=True, exist_ok=True)
+    (res / "ensemble" / "signatures").mkdir(parents=True, exist_ok=True)
     (res / "terrain.nc").write_text("x")
     (res / "ensemble" / "members.csv").write_text("x")
     (root / "results" / "kernels").mkdir(parents=True, exist_ok=True)
     (root / "results" / "kernels" / "runout.yaml").write_text("x")  # the compile job is done too
+    for m in members:
+        (res / "ensemble" / "signatures" / f"{m}.json").write_text("x")
+    time.sleep(0.05)
     for m in members:
         (res / "ensemble" / "members" / f"{m}.nc").write_text("x")
         for t in ("ppr", "pft", "pfv"):
@@ -78,3 +82,35 @@ def test_with_job_metadata_raising_members_rewrites_the_table_and_runs_only_the_
     jobs = dry_run_jobs(tmp_path)
     assert jobs.get("ensemble_table") == 1, jobs
     assert jobs.get("ensemble_member") == 2, jobs
+    assert jobs.get("ensemble_member_signature") == 2, jobs
+
+
+def test_with_job_metadata_editing_the_intensity_classes_reruns_every_member(tmp_path):
+    """Each member file holds its intensity-class maps: a changed class table reruns the members
+    (and the aggregation), not only the maps."""
+    from smk import touch_all
+
+    copy_workflow(tmp_path, {"ens": {**PLANE, "ensemble": ENSEMBLE}}, NO_REPORT)
+    touch_all(tmp_path)
+    assert not dry_run_jobs(tmp_path)
+    scene = tmp_path / "config" / "scenes" / "ens.yaml"
+    classes = {"red_yellow": [{"name": "red", "combine": "any", "peak_flow_thickness": 0.5},
+                              {"name": "yellow", "combine": "any", "peak_flow_thickness": 0.02}]}
+    scene.write_text(yaml.safe_dump({**PLANE, "ensemble": {**ENSEMBLE, "intensity": classes}}))
+    jobs = dry_run_jobs(tmp_path)
+    assert jobs.get("ensemble_member") == 3, jobs
+    assert jobs.get("ensemble_aggregate") == 1, jobs
+
+
+def test_with_job_metadata_editing_the_runout_block_reruns_every_member(tmp_path):
+    from smk import touch_all
+
+    copy_workflow(tmp_path, {"ens": {**PLANE, "ensemble": ENSEMBLE}}, NO_REPORT)
+    touch_all(tmp_path)
+    scene = tmp_path / "config" / "scenes" / "ens.yaml"
+    longer = {**PLANE, "runout": {**PLANE["runout"], "time": {"end_time": 2.0, "output_interval": 1.0}}}
+    scene.write_text(yaml.safe_dump({**longer, "ensemble": ENSEMBLE}))
+    jobs = dry_run_jobs(tmp_path)
+    assert jobs.get("ensemble_member") == 3, jobs
+    assert jobs.get("ensemble_member_signature") == 3, jobs
+    assert jobs.get("runout") == 1, jobs

@@ -2,12 +2,17 @@
 # (rule ensemble_member, threads 1: group them on a cluster with
 # `--groups ensemble_member=members --group-components members=16`), then one aggregation job.
 # The scene file, terrain.nc and members.csv are ancient() inputs of the members (editing the scene
-# reruns the cheap terrain and table jobs, which would otherwise rerun every member); instead each
-# member's params hold its own values, the rest of the scene and a digest of the files the terrain is
-# built from, so raising `members` runs only the new members (member i's values do not depend on the
-# member count) while any other change of the scene or of its terrain files reruns them all. A member
-# reads its values from members.csv; parameters.nc stays its (timestamped) input because the joint
-# Bingham values it picks are not in the signature.
+# reruns the cheap table job, which would otherwise rerun every member). What a member's result
+# depends on (its own values, the rest of the scene, the intensity classes and a digest of the files
+# the terrain is built from: sampling.signature) is the params of a local job per member,
+# ensemble_member_signature, that has no job upstream and writes it to signatures/{member}.json, a
+# plain input of the member. Snakemake checks the params of a job only while no job upstream of it
+# reruns (it masks the rest), so the params must sit on a job with nothing upstream: on the member
+# itself a rerunning table job would hide every change. Raising `members` thus runs only the new
+# members (member i's values do not depend on the member count) while any other change of the
+# scene or of its terrain files reruns them all. A member reads its values from members.csv;
+# parameters.nc stays its (timestamped) input because the joint Bingham values it picks are not in
+# the signature.
 from dfpipe.ensemble.sampling import member_table as _ensemble_member_table
 from dfpipe.ensemble.sampling import signature as _ensemble_signature
 
@@ -69,10 +74,24 @@ rule ensemble_table:
         "{params.py} -m dfpipe ensemble sample {input.scene} {params.samples} -o {output} > {log} 2>&1"
 
 
+rule ensemble_member_signature:
+    input:
+        scene=ancient(scene_file),
+    output:
+        "results/{scene}/ensemble/signatures/{member}.json",
+    localrule: True
+    params:
+        signature=lambda wildcards: ENSEMBLE_MEMBERS[wildcards.scene][wildcards.member],
+    run:
+        with open(output[0], "w") as fh:
+            fh.write(params.signature + "\n")
+
+
 rule ensemble_member:
     input:
         unpack(ensemble_samples),
         scene=ancient(scene_file),
+        signature="results/{scene}/ensemble/signatures/{member}.json",
         terrain=ancient("results/{scene}/terrain.nc"),
         table=ancient("results/{scene}/ensemble/members.csv"),
         kernels=kernels_compiled("runout"),
@@ -86,7 +105,6 @@ rule ensemble_member:
     threads: 1
     params:
         py=PY,
-        signature=lambda wildcards: ENSEMBLE_MEMBERS[wildcards.scene][wildcards.member],
         peaks="results/{scene}/ensemble/peakFiles",
     shell:
         "{params.py} -m dfpipe ensemble member {input.scene} --terrain {input.terrain} --member {wildcards.member}"

@@ -262,12 +262,13 @@ def member_scene(scene: dict, row: dict) -> tuple[dict, dict]:
 
 def signature(scene: dict, row: dict) -> str:
     """What member ``row``'s result depends on, as JSON (the workflow reruns a member when it changes):
-    the scene without its ensemble block, the sampler settings and the member's own values."""
+    the scene without its ensemble block, the sampler settings, the intensity classes (each member
+    file holds its class maps) and the member's own values."""
     import json
 
     s = {k: v for k, v in scene.items() if k not in ("ensemble", "_file")}
     b = scene["ensemble"]
-    keep = {k: b.get(k) for k in ("sampler", "seed", "bingham_samples")}
+    keep = {k: b.get(k) for k in ("sampler", "seed", "bingham_samples", "intensity")}
     if b.get("sampler") == "lhs":
         keep["lhs_size"] = b.get("lhs_size") or 2 ** math.ceil(math.log2(int(b["members"])))
     values = {k: (float(v) if not isinstance(v, str) else v) for k, v in row.items()}
