@@ -70,6 +70,8 @@ def column(nx, ny, l0):
 
 DAM_BREAK = "dam break vs Martin & Moyce"
 STILL = ", still water"  # the still-water settings (solver.STILL_WATER, density relaxation 0.001)
+# Settings fields of each scheme (row-name suffix); benchmarks/reservoir_splash_limits.py adds its own
+SCHEMES = {"": {}, STILL: dict(STILL_WATER, density_relaxation=STILL_WATER_RELAXATION)}
 
 
 def dam_break(l0, a=0.1, scheme=""):
@@ -77,8 +79,7 @@ def dam_break(l0, a=0.1, scheme=""):
     pos = column(n, 2 * n, l0)
     walls = Walls.from_polylines([([(0, 0.6), (0, 0), (0.6, 0), (0.6, 0.6)], 0)])
     mat = Materials(np.array([1000.0, 1000.0]), np.array([1e-3, 1e-3]), np.zeros(2))
-    extra = dict(STILL_WATER, density_relaxation=STILL_WATER_RELAXATION) if scheme == STILL else {}
-    m = MPS(Settings(l0=l0, dt_max=1e-3, courant=0.2, **extra), mat, walls, pos, np.zeros_like(pos),
+    m = MPS(Settings(l0=l0, dt_max=1e-3, courant=0.2, **SCHEMES[scheme]), mat, walls, pos, np.zeros_like(pos),
             np.zeros(len(pos), int))
     t0 = time.perf_counter()
     ts = np.linspace(0.2, 3.4, 33)  # dimensionless times at which the front is recorded

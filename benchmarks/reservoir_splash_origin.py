@@ -51,8 +51,8 @@ class Watch:
                 watch.record(m, v0)
             return info
 
-        def correct(ustar, grad, rho, dt, floor, vel, pos):
-            capped = watch._correct(ustar, grad, rho, dt, floor, vel, pos)
+        def correct(ustar, grad, rho, dt, floor, ratio, vel, pos):
+            capped = watch._correct(ustar, grad, rho, dt, floor, ratio, vel, pos)
             watch.corrected = vel.copy()
             return capped
 

@@ -92,12 +92,13 @@ def reservoir(folder: Path, build: str) -> None:
 
 def _reservoir_operators() -> None:
     """The kernels the tiny cases do not reach: the plain gradient and Laplacian (tests and
-    diagnostics call them), particle shifting and the still-tank options (off by default), and the counting neighbour search
+    diagnostics call them), particle shifting, the still-tank options and the splash limits (off by default), and the counting neighbour search
     that the parallel build runs from ``neighbours.SERIAL_BELOW`` particles on (forced here on a small lattice)."""
     from dfpipe.reservoir import neighbours
     from dfpipe.reservoir.kernel import make_reference
     from dfpipe.reservoir.neighbours import NeighbourList
-    from dfpipe.reservoir.operators import corrected_gradient, laplacian, near_surface, particle_shift, plain_gradient
+    from dfpipe.reservoir.operators import (corrected_gradient, isolated_clusters_to_surface, laplacian, near_surface,
+                                            particle_shift, plain_gradient, sparse_surface)
     from dfpipe.reservoir.walls import WS_SY
 
     l0 = 0.1
@@ -115,6 +116,10 @@ def _reservoir_operators() -> None:
     corrected_gradient(phi, np.full(len(pos), 1000.0), np.array([0.0, -9.81]), nl.start, nl.nbr, nl.rx, nl.ry, nl.r,
                        2.1 * l0, r.n0_g, ws, 0.2, np.zeros((len(pos), 2)))
     near_surface(nl.start, nl.nbr, nl.r, 2.1 * l0, surface, np.zeros(len(pos), bool))
+    sparse_surface(nl.start, nl.r, 2.1 * l0, 4, surface.copy())  # the splash limits (off by default)
+    n = len(pos)
+    isolated_clusters_to_surface(nl.start, nl.nbr, np.ones(int(nl.start[-1])), surface.copy(), np.zeros(n, np.int64),
+                                 np.zeros(n, bool), np.zeros(n, bool))
     below, neighbours.SERIAL_BELOW = neighbours.SERIAL_BELOW, 0
     try:
         NeighbourList(3.1 * l0).build(pos)

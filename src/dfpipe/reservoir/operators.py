@@ -318,3 +318,73 @@ def corrected_gradient(p, rho, gravity, start, nbr, rx, ry, r, re_g, n0_g, ws, m
             continue
         grad[i, 0] = (myy * gx - mxy * gy) / det + scale * (p[i] - p_hat) * sx
         grad[i, 1] = (mxx * gy - mxy * gx) / det + scale * (p[i] - p_hat) * sy
+
+
+
+@particle_loop(fastmath=False)
+def sparse_surface(start, r, re, min_neighbours, surface):
+    """Adds to ``surface`` the particles with fewer than ``min_neighbours`` fluid neighbours inside
+    ``re``, which the number-density test n < beta n0 misses next to a wall: there the virtual wall
+    lattice supplies about half of n0, and one close neighbour (w = 3.2 at 0.5 l0 for re = 2.1 l0)
+    the rest, so a two-particle droplet sliding on a wall counts as interior and its PPE row turns
+    the pair's relative motion into pressures of 10-100 MPa (docs/reservoir.md, Splash)."""
+    for i in prange(surface.shape[0]):
+        if surface[i]:
+            continue
+        count = 0
+        for k in range(start[i], start[i + 1]):
+            if r[k] < re:
+                count += 1
+        if count < min_neighbours:
+            surface[i] = True
+
+
+@jit(inline="always")
+def _root(parent, i):
+    """Root of i in the union-find forest ``parent`` (with path halving)."""
+    while parent[i] != i:
+        parent[i] = parent[parent[i]]
+        i = parent[i]
+    return i
+
+
+@jit
+def isolated_clusters_to_surface(start, nbr, w, surface, parent, touches, anchored):
+    """Adds to ``surface`` every particle of an interior cluster with no free-surface neighbour.
+
+    Clusters are the connected components of the interior particles under the pairs of nonzero
+    weight ``w`` (the PPE's couplings). A cluster that touches no free-surface particle has a
+    Neumann-only PPE block: nothing fixes its pressure level but the quasi-compressibility alpha/dt^2
+    on the diagonal (0.0072 of a diagonal of 0.66 for a pair at l0 0.04 m), so a small positive source
+    becomes a pressure of 1e7 Pa (docs/reservoir.md, Splash). Such clusters are droplets pressed on
+    a wall, where the wall lattice lifts n to n0. ``parent``, ``touches``, ``anchored``: work arrays
+    of the particle count. Returns the number of particles added. (A domain with no free surface at
+    all would be turned to free surface entirely: the reservoir scenes always have one.)"""
+    n = surface.shape[0]
+    for i in range(n):
+        parent[i] = i
+        touches[i] = False
+        anchored[i] = False
+    for i in range(n):
+        if surface[i]:
+            continue
+        for q in range(start[i], start[i + 1]):
+            if w[q] <= 0.0:
+                continue
+            j = nbr[q]
+            if surface[j]:
+                touches[i] = True
+            elif j > i:  # the list holds both directions of a pair
+                ri = _root(parent, i)
+                rj = _root(parent, j)
+                if ri != rj:
+                    parent[max(ri, rj)] = min(ri, rj)
+    for i in range(n):
+        if touches[i]:
+            anchored[_root(parent, i)] = True
+    added = 0
+    for i in range(n):
+        if not surface[i] and not anchored[_root(parent, i)]:
+            surface[i] = True
+            added += 1
+    return added

@@ -31,6 +31,8 @@ from dfpipe.reservoir.operators import (
     corrected_gradient,
     near_surface,
     particle_shift,
+    sparse_surface,
+    isolated_clusters_to_surface,
     pressure_gradient,
     shear_rate,
     wall_load,
@@ -45,6 +47,8 @@ log = logging.getLogger("dfpipe.reservoir")
 # config/schema/reservoir.schema.yaml (the schema is their one source); case.settings_of copies
 # the validated block's values through this table.
 NUMERICS = dict(dt_max="dt", courant="courant", surface_beta="surface_beta",
+                surface_min_neighbours="surface_min_neighbours",
+                surface_isolated_clusters="surface_isolated_clusters", correction_ratio="correction_ratio",
                 density_relaxation="density_relaxation", compressibility="compressibility",
                 collision_distance="collision_distance", collision_coefficient="collision_coefficient",
                 pressure_rtol="pressure_rtol", viscosity_rtol="viscosity_rtol", max_iterations="max_iterations",
@@ -84,6 +88,8 @@ class Settings:
     re_gradient: float = 2.1
     re_laplacian: float = 2.1
     surface_beta: float = _numerics("surface_beta")
+    surface_min_neighbours: int = _numerics("surface_min_neighbours")
+    surface_isolated_clusters: bool = _numerics("surface_isolated_clusters")
     density_relaxation: float = _numerics("density_relaxation")
     divergence_weight: float = 1.0
     surface_ghosts: bool = True
@@ -102,6 +108,7 @@ class Settings:
     max_speed: float = _numerics("max_speed")
     speed_scale: float = 0.0  # m/s; the largest speed expected (0: none): dt <= courant l0 / speed_scale always
     correction_limit: float = 2.0
+    correction_ratio: float = _numerics("correction_ratio")
     serial_below: int = 4000  # particles; fewer run the serial build of the loops (barriers cost more than they save)
     shifting: float = 0.0  # particle-shifting coefficient D/l0^2 (0: off); see operators.particle_shift
     shifting_max: float = 0.1  # largest shift per step (in l0)
@@ -138,14 +145,15 @@ class Counters:
     limited_corrections: int = 0
     particle_steps: float = 0.0
     capped_shifts: int = 0
+    isolated_cluster_particles: int = 0  # particle-steps made free surface by surface_isolated_clusters
     loop_seconds: float = 0.0
     timings: dict = field(default_factory=dict)
 
 
 @jit
-def _correct(ustar, grad, rho, dt, floor, vel, pos):
-    """u = u* - dt a, x -= dt^2 a with a = grad p/rho, the correction dt |a| capped at 2 max(|u*|, floor)
-    per particle; returns how many were capped (one pass, no temporaries).
+def _correct(ustar, grad, rho, dt, floor, ratio, vel, pos):
+    """u = u* - dt a, x -= dt^2 a with a = grad p/rho, the correction dt |a| capped at ``ratio``
+    max(|u*|, floor) per particle; returns how many were capped (one pass, no temporaries).
 
     A particle pressed onto a wall is tied to few fluid neighbours in the PPE, so the divergence
     source of its wall approach can give it a pressure whose gradient (minimum-pressure form)
@@ -156,7 +164,7 @@ def _correct(ustar, grad, rho, dt, floor, vel, pos):
         ax = grad[i, 0] / rho[i]
         ay = grad[i, 1] / rho[i]
         du = dt * np.hypot(ax, ay)
-        cap = 2.0 * max(np.hypot(ustar[i, 0], ustar[i, 1]), floor)
+        cap = ratio * max(np.hypot(ustar[i, 0], ustar[i, 1]), floor)
         if du > cap:
             f = cap / du
             ax *= f
@@ -260,6 +268,9 @@ class MPS:
         self.load = np.zeros((n, 2))
         self.surface = np.zeros(n, bool)
         self._relaxed = np.ones(n, bool)
+        self._cluster_parent = np.zeros(n, np.int64)  # work arrays of isolated_clusters_to_surface
+        self._cluster_touches = np.zeros(n, bool)
+        self._cluster_anchored = np.zeros(n, bool)
         self._work = np.zeros((n, 2))
         self._ustar = np.zeros((n, 2))  # u*, the predictor velocity (never the same array as vel)
         self._refresh()
@@ -380,6 +391,12 @@ class MPS:
         self._build_neighbours()
         number_density(nl.start, self.w_n, c.sums, self.n)
         self.surface = self.n < s.surface_beta * ref.n0_n
+        if s.surface_min_neighbours > 0:
+            sparse_surface(nl.start, nl.r, self.re_n, s.surface_min_neighbours, self.surface)
+        if s.surface_isolated_clusters:
+            self.counters.isolated_cluster_particles += isolated_clusters_to_surface(
+                nl.start, nl.nbr, self.w_lap, self.surface, self._cluster_parent, self._cluster_touches,
+                self._cluster_anchored)
         t3 = time.perf_counter()
         # 4. pressure
         pit = self._solve_pressure(ustar, dt)
@@ -393,7 +410,8 @@ class MPS:
         wall_load(self.p, ustar if implicit else self.vel, self.eta, c.count, c.dist, c.nx, c.ny, c.grp,
                   self.load_group, ref.table, inv_dx, l0, ref.n0_g, ref.lap_coef, self.load)
         limited = _correct(ustar, self.grad, self.rho, dt,
-                           s.correction_limit * np.sqrt(float(np.hypot(*self.gravity)) * l0), self.vel, self.pos)
+                           s.correction_limit * np.sqrt(float(np.hypot(*self.gravity)) * l0), s.correction_ratio,
+                           self.vel, self.pos)
         if s.shifting > 0.0:
             self._shift()
         c.update(self.pos, self.walls, self.re_lap)
