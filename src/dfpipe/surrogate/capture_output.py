@@ -103,8 +103,19 @@ def write_dataset(ds, path) -> None:
         ds.to_netcdf(tmp, encoding=big)
 
 
+def _mean_bars(ax, arrays: dict, rate: str, i: int, error: float, color, y: float) -> None:
+    """The mean of water level ``i`` as a dot at height ``y``: a thick bar for its interval with the
+    surface uncertainty, a thin one for +- the discretisation error (none when not estimated)."""
+    mean = float(arrays[f"{rate}_mean"][i])
+    low, high = float(arrays[f"{rate}_mean_ci_low"][i]), float(arrays[f"{rate}_mean_ci_high"][i])
+    if np.isfinite(error):
+        ax.errorbar(mean, y, xerr=error, color=color, lw=0.9, capsize=3)
+    ax.errorbar(mean, y, xerr=[[mean - low], [high - mean]], color=color, lw=3.0, fmt="o", ms=4)
+
+
 def plot_capture(arrays: dict, summary: dict, outdir) -> list:
-    """Histogram and CDF per water level of both capture rates."""
+    """Histogram and CDF per water level of both capture rates; above each histogram its mean with
+    the interval and the discretisation error."""
     import matplotlib
 
     matplotlib.use("Agg")
@@ -122,19 +133,28 @@ def plot_capture(arrays: dict, summary: dict, outdir) -> list:
         fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 4))
         edges = arrays[f"{rate}_bin_edges"]
         width = np.diff(edges)
+        errors = np.asarray(arrays.get(f"{rate}_discretisation_error", np.full(len(levels), np.nan)), float)
+        top = 0.0
         for i, h in enumerate(levels):
             density = arrays[f"{rate}_histogram"][i] / (arrays[rate].shape[1] * width)
-            ax1.stairs(density, edges, label=f"h = {h:g} m")
+            line = ax1.stairs(density, edges, label=f"h = {h:g} m")
+            top = max(top, float(np.nanmax(density)) if density.size else 0.0)
             ax2.plot(arrays[f"{rate}_cdf_x"], arrays[f"{rate}_cdf"][i], label=f"h = {h:g} m")
+            _mean_bars(ax1, arrays, rate, i, errors[i], line.get_edgecolor(), top * (1.08 + 0.07 * i))
+        ax1.set_ylim(0.0, top * (1.15 + 0.07 * len(levels)) if top > 0 else 1.0)
         ax1.set_xlabel(label)
         ax1.set_ylabel("probability density")
-        ax1.legend(fontsize=8)
         ax2.set_xlabel(label)
         ax2.set_ylabel("P(C <= x)")
         ax2.grid(alpha=0.3)
+        stated = "no discretisation error estimated" if np.all(np.isnan(errors)) else (
+            f"discretisation error up to {np.nanmax(errors):.3f} (thin bars; unconverged)")
         fig.suptitle(f"{label}: {summary['meta']['samples']} {summary['meta']['sampler']} samples; "
-                     f"finding: {summary['finding'][rate]['verdict']}", fontsize=9)
-        fig.tight_layout()
+                     f"finding: {summary['finding'][rate]['verdict']}\nabove each histogram: mean, thick bar its "
+                     f"95 % interval with the surface uncertainty, {stated}", fontsize=9)
+        handles, names = ax2.get_legend_handles_labels()
+        fig.legend(handles, names, loc="lower center", ncol=len(levels), fontsize=8)  # clear of the bars
+        fig.tight_layout(rect=(0.0, 0.06, 1.0, 1.0))
         path = outdir / f"{rate}.png"
         save_figure(fig, path)
         written.append(path)
