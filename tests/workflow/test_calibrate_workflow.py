@@ -48,9 +48,10 @@ def test_one_job_per_scan_point_and_one_gather_only_where_asked(tmp_path):
     touch_all(wd)
     calib = wd / "config" / "calib" / "cal.yaml"
     calib.write_text(yaml.safe_dump({**CALIB, "max_evaluations": 5}))
-    assert dry_run_jobs(wd) == {"calibrate": 1, "all": 1}  # the refinement only
+    # the refinement only (and the stamp of the calibration digest it reads: params_stamp)
+    assert dry_run_jobs(wd) == {"params_stamp": 1, "calibrate": 1, "all": 1}
     calib.write_text(yaml.safe_dump({**CALIB, "seed": 3}))
-    assert dry_run_jobs(wd) == {"calibrate_point": 4, "calibrate": 1, "all": 1}  # another scan
+    assert dry_run_jobs(wd) == {"params_stamp": 2, "calibrate_point": 4, "calibrate": 1, "all": 1}  # another scan
     calib.write_text(yaml.safe_dump(CALIB))
     obs = wd / "config" / "calib" / "observed.csv"
     obs.write_text(obs.read_text() + "g1,1.6,0.05\n")

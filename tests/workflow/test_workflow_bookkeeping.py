@@ -41,10 +41,23 @@ def test_edits_rerun_exactly_the_jobs_that_read_them(tmp_path):
     assert dry_run_jobs(wd) == {}
     scene = dict(REAL, reservoir={"slope_deg": 10.0, "numerics": {"end_time": 3.0}})
     (wd / "config" / "scenes" / "real.yaml").write_text(yaml.safe_dump(scene))
-    assert dry_run_jobs(wd) == {"reservoir_case": 1, "all": 1}  # not terrain, not runout
+    # not terrain, not runout (params_stamp: the stamp of the reservoir blocks' digest)
+    assert dry_run_jobs(wd) == {"params_stamp": 1, "reservoir_case": 1, "all": 1}
     scene["runout"] = {"density": 1900.0}
     (wd / "config" / "scenes" / "real.yaml").write_text(yaml.safe_dump(scene))
-    assert dry_run_jobs(wd) == {"reservoir_case": 1, "runout": 1, "erosion_budget": 1, "all": 1}
+    assert dry_run_jobs(wd) == {"params_stamp": 2, "reservoir_case": 1, "runout": 1, "erosion_budget": 1, "all": 1}
+
+
+def test_a_block_edit_reruns_its_jobs_in_a_run_that_also_recompiles(tmp_path):
+    """Snakemake skips the params check of jobs below a rerunning one: with the kernel marker an
+    ancient() input, a recompile would hide the edit; the params stamp (no job upstream) does not."""
+    wd = copy_workflow(tmp_path, {"real": REAL}, {"report": {"enabled": False}})
+    touch_all(wd)
+    scene = dict(REAL, reservoir={"slope_deg": 10.0, "numerics": {"end_time": 3.0}}, runout={"density": 1900.0})
+    (wd / "config" / "scenes" / "real.yaml").write_text(yaml.safe_dump(scene))
+    jobs = dry_run_jobs(wd, "--forcerun", "compile_kernels")  # as after a changed kernel source
+    assert jobs.get("compile_kernels") == 2, jobs
+    assert jobs.get("params_stamp") == 2 and jobs.get("reservoir_case") == 1 and jobs.get("runout") == 1, jobs
 
 
 PLAIN = {

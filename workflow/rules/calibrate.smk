@@ -59,6 +59,8 @@ rule calibrate_point:
         terrain="results/{scene}/terrain.nc",
         extra=runout_extra_inputs,
         kernels=kernels_compiled("runout"),
+        blocks=scene_blocks_file("runout"),
+        scan=params_file("calibrate_scan", lambda scene: _calibrate_scan_digest(CALIBRATIONS[scene][1])),
     output:
         "results/{scene}/calibrate/scan/{point}.yaml",
     log:
@@ -84,6 +86,8 @@ rule calibrate:
         terrain="results/{scene}/terrain.nc",
         extra=runout_extra_inputs,
         kernels=kernels_compiled("runout"),
+        blocks=scene_blocks_file("runout"),
+        calibration_digest=params_file("calibrate_all", lambda scene: _calibrate_digest(CALIBRATIONS[scene][1])),
         points=calibrate_point_files,
     output:
         result="results/{scene}/calibrate/result.yaml",

@@ -41,8 +41,48 @@ def ancient_scene_file(wildcards):
     return ancient(SCENE_FILES[wildcards.scene])
 
 
+# Params stamps. Snakemake checks a job's params only while no job upstream of it reruns (it skips
+# the jobs below a rerunning one; an ancient() edge then keeps them from rerunning: reported upstream
+# in April 2026 as "Use of ancient keyword has unexpected results in unrelated rules"). The solver
+# jobs take their kernel marker as an ancient() input, so in a run that recompiles, their params
+# would go unseen. Such a job therefore also takes its params as a file written by the local job
+# params_stamp, which has nothing upstream and reruns on its own params: the job then reruns on the
+# file's time stamp, whatever runs above it. It keeps its params entry too: Snakemake notices a
+# missing stamp only below a job that runs, so in a results tree from before the stamps the params
+# entry reruns the job (and the stamp is written then).
+PARAM_STAMPS = {}  # stamp name -> function of the owner (scene or study folder) giving the value
+
+
+def params_file(name, value, owner=lambda wildcards: wildcards.scene):
+    """Input entry: results/<owner>/params/<name>.params, rewritten (by rule params_stamp) when
+    ``value(owner)`` changes; ``owner(wildcards)``: the scene (default) or the study folder. The
+    value is registered by name at parse time: the stamp job may run in a process of its own."""
+    PARAM_STAMPS[name] = value
+    return lambda wildcards: f"results/{owner(wildcards)}/params/{name}.params"
+
+
+def scene_blocks_file(stage):
+    """Input entry: the stamp of the digest of the scene blocks ``stage`` reads."""
+    return params_file(f"blocks_{stage}", lambda scene: block_digest(SCENES[scene], stage))
+
+
+rule params_stamp:
+    output:
+        "results/{owner}/params/{name}.params",
+    wildcard_constraints:
+        owner="[^/]+",
+        name="[^/]+",
+    localrule: True
+    params:
+        value=lambda wildcards: PARAM_STAMPS[wildcards.name](wildcards.owner),
+    run:
+        with open(output[0], "w") as fh:
+            fh.write(str(params.value) + "\n")
+
+
 def scene_blocks(stage):
-    """params entry: the digest of the scene blocks ``stage`` reads."""
+    """params entry: the digest of the scene blocks ``stage`` reads (jobs below a kernel marker take
+    :func:`scene_blocks_file` instead)."""
     return lambda wildcards: block_digest(SCENES[wildcards.scene], stage)
 
 

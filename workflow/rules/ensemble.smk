@@ -8,7 +8,8 @@
 # ensemble_member_signature, that has no job upstream and writes it to signatures/{member}.json, a
 # plain input of the member. Snakemake checks the params of a job only while no job upstream of it
 # reruns (it masks the rest), so the params must sit on a job with nothing upstream: on the member
-# itself a rerunning table job would hide every change. Raising `members` thus runs only the new
+# itself a rerunning table job would hide every change (the member keeps the signature as params
+# too, for results trees from before the signature files). Raising `members` thus runs only the new
 # members (member i's values do not depend on the member count) while any other change of the
 # scene or of its terrain files reruns them all. A member reads its values from members.csv;
 # parameters.nc stays its (timestamped) input because the joint Bingham values it picks are not in
@@ -105,6 +106,7 @@ rule ensemble_member:
     threads: 1
     params:
         py=PY,
+        signature=lambda wildcards: ENSEMBLE_MEMBERS[wildcards.scene][wildcards.member],
         peaks="results/{scene}/ensemble/peakFiles",
     shell:
         "{params.py} -m dfpipe ensemble member {input.scene} --terrain {input.terrain} --member {wildcards.member}"

@@ -27,6 +27,7 @@ rule reservoir_case:
     input:
         unpack(reservoir_case_inputs),
         kernels=kernels_compiled("reservoir"),
+        blocks=scene_blocks_file("reservoir"),
     output:
         nc="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.nc",
         png="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.png",

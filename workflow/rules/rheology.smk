@@ -35,6 +35,9 @@ if RHEOLOGY:
             data=RHEOLOGY["data"],
             config=ancient_config_files(_rheology_config_files()),  # the block digest below decides
             kernels=kernels_compiled("rheology"),
+            # a changed rheology block reruns the stage (a stamp: the kernel marker above is ancient)
+            block=params_file("rheology_block", lambda study: json.dumps(RHEOLOGY, sort_keys=True),
+                              owner=lambda wildcards: STUDY),
         output:
             fits=report(f"{RHEOLOGY_DIR}/fits.csv", caption="../report/rheology_fits.rst", category="Rheology"),
             steps=f"{RHEOLOGY_DIR}/steps.csv",
@@ -51,7 +54,7 @@ if RHEOLOGY:
         params:
             py=PY,
             config=lambda wildcards: " ".join(_rheology_config_files()),
-            block=json.dumps(RHEOLOGY, sort_keys=True),  # a changed rheology block reruns the stage
+            block=json.dumps(RHEOLOGY, sort_keys=True),
             outdir=RHEOLOGY_DIR,
         shell:
             "{params.py} -m dfpipe rheology {params.config} --data {input.data} -o {params.outdir}"

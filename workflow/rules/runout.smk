@@ -14,6 +14,7 @@ rule runout:
         terrain="results/{scene}/terrain.nc",
         extra=runout_extra_inputs,
         kernels=kernels_compiled("runout"),
+        blocks=scene_blocks_file("runout"),
     output:
         runout="results/{scene}/runout.nc",
         maps=[report(f, caption="../report/runout_maps.rst", category="Runout maps", subcategory="{scene}")
