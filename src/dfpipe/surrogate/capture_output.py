@@ -105,11 +105,13 @@ def write_dataset(ds, path) -> None:
 
 def _mean_bars(ax, arrays: dict, rate: str, i: int, error: float, color, y: float) -> None:
     """The mean of water level ``i`` as a dot at height ``y``: a thick bar for its interval with the
-    surface uncertainty, a thin one for +- the discretisation error (none when not estimated)."""
+    surface uncertainty, a thin one for +- the discretisation error, cut to [0, 1] (none when not
+    estimated)."""
     mean = float(arrays[f"{rate}_mean"][i])
     low, high = float(arrays[f"{rate}_mean_ci_low"][i]), float(arrays[f"{rate}_mean_ci_high"][i])
-    if np.isfinite(error):
-        ax.errorbar(mean, y, xerr=error, color=color, lw=0.9, capsize=3)
+    if np.isfinite(error):  # drawn inside [0, 1], where a capture rate lies
+        lo, hi = max(mean - error, 0.0), min(mean + error, 1.0)
+        ax.errorbar(mean, y, xerr=[[mean - lo], [hi - mean]], color=color, lw=0.9, capsize=3)
     ax.errorbar(mean, y, xerr=[[mean - low], [high - mean]], color=color, lw=3.0, fmt="o", ms=4)
 
 
@@ -134,14 +136,13 @@ def plot_capture(arrays: dict, summary: dict, outdir) -> list:
         edges = arrays[f"{rate}_bin_edges"]
         width = np.diff(edges)
         errors = np.asarray(arrays.get(f"{rate}_discretisation_error", np.full(len(levels), np.nan)), float)
-        top = 0.0
+        densities = [arrays[f"{rate}_histogram"][i] / (arrays[rate].shape[1] * width) for i in range(len(levels))]
+        top = max((float(np.nanmax(d)) for d in densities if d.size), default=0.0) or 1.0
         for i, h in enumerate(levels):
-            density = arrays[f"{rate}_histogram"][i] / (arrays[rate].shape[1] * width)
-            line = ax1.stairs(density, edges, label=f"h = {h:g} m")
-            top = max(top, float(np.nanmax(density)) if density.size else 0.0)
+            line = ax1.stairs(densities[i], edges, label=f"h = {h:g} m")
             ax2.plot(arrays[f"{rate}_cdf_x"], arrays[f"{rate}_cdf"][i], label=f"h = {h:g} m")
-            _mean_bars(ax1, arrays, rate, i, errors[i], line.get_edgecolor(), top * (1.08 + 0.07 * i))
-        ax1.set_ylim(0.0, top * (1.15 + 0.07 * len(levels)) if top > 0 else 1.0)
+            _mean_bars(ax1, arrays, rate, i, errors[i], line.get_edgecolor(), top * (1.08 + 0.08 * i))
+        ax1.set_ylim(0.0, top * (1.12 + 0.08 * len(levels)))
         ax1.set_xlabel(label)
         ax1.set_ylabel("probability density")
         ax2.set_xlabel(label)
