@@ -4,7 +4,8 @@ One step (Koshizuka & Oka 1996, with the choices documented in docs/reservoir.md
 1. effective viscosity from the shear rate of u^n; u* = u^n + dt (g + viscous term),
    explicit when dt*nu*c is small, otherwise one implicit (sparse CG) solve per component;
 2. x* = x^n + dt u*, collisions, wall push-out;
-3. neighbour search at x*, number density n*, free surface n* < beta n0;
+3. neighbour search at x*, number density n*, free surface n* < beta n0 (options: also sparse
+   particles and interior clusters with no free-surface neighbour, docs/reservoir.md, Splash);
 4. PPE  -(1/rho) lap p + alpha p/dt^2 = -div u*/dt + gamma (n* - n0)/(n0 dt^2)
    (Neumann walls with hydrostatic wall pressure, p = 0 on the free surface), p >= 0;
 5. u = u* - dt grad p/rho, x = x* - dt^2 grad p/rho.
