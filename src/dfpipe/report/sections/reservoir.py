@@ -11,7 +11,8 @@ from dfpipe.report.study import Study
 
 FACTORS = ("tau_B", "eta_B", "slope_deg", "water_level")  # global attributes of a case
 SCALARS = ("inflow_volume", "overflow_volume", "overflow_volume_debris", "overflow_volume_water",
-           "capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load")
+           "capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load",
+           "max_height_above_flow")
 RUN_ATTRS = ("l0", "steps", "wall_time")  # numerics and cost of a case
 SNAPSHOT_DIM = "snapshot"
 SNAPSHOTS = 3  # shown per case: first, middle, last
@@ -33,11 +34,12 @@ def build(study: Study, scene: str) -> Section:
         rows.append([path.stem] + [ds.attrs.get(f, np.nan) for f in FACTORS]
                     + [float(ds[n].values) if n in ds.variables else np.nan for n in SCALARS]
                     + [ds.attrs.get(a, np.nan) for a in RUN_ATTRS])
-    section.tables.append(Table(f"{len(cases)} reservoir cases (per unit width; factors from the case attributes)",
+    section.tables.append(Table(f"{len(cases)} reservoir cases (per unit width; factors from the case attributes; "
+                                "splash: the largest height of a particle above the flow below it, m)",
                                 ["case", "τ_B (Pa)", "η_B (Pa s)", "slope (°)", "water level (m)",
                                  "inflow V (m2)", "overflow V (m2)", "overflow V debris (m2)",
                                  "overflow V water (m2)", "C_cap", "C_cap debris", "peak H load (N/m)",
-                                 "peak V load (N/m)", "l0 (m)", "steps", "wall time (s)"], rows))
+                                 "peak V load (N/m)", "splash (m)", "l0 (m)", "steps", "wall time (s)"], rows))
     summary = capture_scatter(scene, rows)
     if summary:
         section.figures.append(summary)
