@@ -99,3 +99,21 @@ def test_reservoir_snapshots_skip_padding_and_use_snapshot_time():
     shots = snapshots("case.nc", ds)
     assert [s[0] for s in shots] == ["t = 0 s", "t = 0.5 s"]
     assert [list(s[3]) for s in shots] == [[0, 1], [1, 1]]
+
+
+def test_reservoir_note_states_the_recorded_discretisation_error_per_l0():
+    import xarray as xr
+
+    from dfpipe.report.sections.reservoir import discretisation_note
+
+    a = xr.Dataset(attrs={"l0": 0.04, "capture_rate_discretisation_error": 0.1678,
+                          "capture_rate_debris_discretisation_error": 0.1041,
+                          "peak_horizontal_load_discretisation_error": 0.8268})
+    b = xr.Dataset(attrs={"l0": 0.04, "capture_rate_discretisation_error": 0.05})
+    c = xr.Dataset(attrs={"l0": 0.02})
+    note = discretisation_note([a, b, c])
+    assert "at l0 = 0.04 m: C_cap ±0.168, C_cap debris ±0.104, peak H load ±83 %" in note  # the largest
+    assert "at l0 = 0.02 m: not estimated" in note and "unconverged" in note
+    small = xr.Dataset(attrs={"l0": 0.005, "capture_rate_discretisation_error": 0.004,
+                              "peak_horizontal_load_discretisation_error": 0.03})
+    assert "; within the resolution rule" in discretisation_note([small])

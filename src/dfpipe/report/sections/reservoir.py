@@ -40,12 +40,42 @@ def build(study: Study, scene: str) -> Section:
                                  "inflow V (m2)", "overflow V (m2)", "overflow V debris (m2)",
                                  "overflow V water (m2)", "C_cap", "C_cap debris", "peak H load (N/m)",
                                  "peak V load (N/m)", "splash (m)", "l0 (m)", "steps", "wall time (s)"], rows))
+    section.notes.append(discretisation_note([ds for _, ds in loaded]))
     summary = capture_scatter(scene, rows)
     if summary:
         section.figures.append(summary)
     for path, ds in loaded:
         section.children.append(case_section(study, scene, path, ds))
     return section
+
+
+RULE_RATE, RULE_LOAD = 0.01, 0.05  # the default-l0 rule of the resolution study (docs/reservoir.md)
+ERROR_ATTRS = (("capture_rate", "C_cap", False), ("capture_rate_debris", "C_cap debris", False),
+               ("peak_horizontal_load", "peak H load", True), ("peak_vertical_load", "peak V load", True))
+
+
+def discretisation_note(datasets) -> str:
+    """What the case files record of their discretisation error (``<variable>_discretisation_error``
+    attributes, from the resolution study; loads relative), per l0: the largest over the cases."""
+    by_l0: dict = {}
+    for ds in datasets:
+        by_l0.setdefault(ds.attrs.get("l0"), []).append(ds.attrs)
+    parts, converged = [], True
+    for l0, attrs in by_l0.items():
+        where = f"l0 = {l0:g} m" if isinstance(l0, (int, float, np.number)) else "an unrecorded l0"
+        found = []
+        for name, label, relative in ERROR_ATTRS:
+            values = [float(a[f"{name}_discretisation_error"]) for a in attrs if f"{name}_discretisation_error" in a]
+            if values:
+                e = max(values)
+                converged &= e <= (RULE_LOAD if relative else RULE_RATE)
+                found.append(f"{label} ±{100 * e:.0f} %" if relative else f"{label} ±{e:.3f}")
+        converged &= bool(found)
+        parts.append(f"at {where}: " + (", ".join(found) if found else "not estimated"))
+    verdict = ("within the resolution rule (capture rates 0.01, loads 5 %)" if converged else
+               "unconverged: not within the resolution rule (capture rates 0.01, loads 5 %) or not estimated")
+    return ("Discretisation error of the case values (resolution study, recorded in the case files): "
+            + "; ".join(parts) + f"; {verdict}. The splash column has no error estimate.")
 
 
 def capture_scatter(scene, rows) -> Figure | None:
