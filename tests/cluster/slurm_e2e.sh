@@ -244,10 +244,10 @@ finish_local() {
   LOCAL_PID=""
   (( rc == 0 )) || { tail -n 30 "$WORK/local.log"; die "the local run failed (exit $rc)"; }
   LOCAL_S=$(( $(cat "$WORK/local.end") - LOCAL_T ))
-  # the rules declared local (all and the stamp writers of workflow/rules: localrule: True) run in
+  # the rules declared local (all and params_stamp of workflow/rules/common.smk: localrule: True) run in
   # Snakemake's own process under Slurm too, so they are not Slurm jobs
   grep -E '^(local)?rule \w+:' "$WORK/local.log" | sed -E 's/^(local)?rule (\w+):/\2/' \
-    | grep -vxE 'all|params_stamp|ensemble_member_signature' | sort > "$WORK/local_rules.txt"
+    | grep -vxE 'all|params_stamp' | sort > "$WORK/local_rules.txt"
   say "local run: $LOCAL_S s, $(wc -l < "$WORK/local_rules.txt") rule jobs"
 }
 if [[ ${SLURM_E2E_TIMING:-0} == 1 ]]; then

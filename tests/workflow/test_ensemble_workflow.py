@@ -39,13 +39,13 @@ def _fake_outputs(root, scene, members):
     res = root / "results" / scene
     (res / "ensemble" / "members").mkdir(parents=True, exist_ok=True)
     (res / "ensemble" / "peakFiles").mkdir(parents=True, exist_ok=True)
-    (res / "ensemble" / "signatures").mkdir(parents=True, exist_ok=True)
+    (res / "params").mkdir(parents=True, exist_ok=True)
     (res / "terrain.nc").write_text("x")
     (res / "ensemble" / "members.csv").write_text("x")
     (root / "results" / "kernels").mkdir(parents=True, exist_ok=True)
     (root / "results" / "kernels" / "runout.yaml").write_text("x")  # the compile job is done too
     for m in members:
-        (res / "ensemble" / "signatures" / f"{m}.json").write_text("x")
+        (res / "params" / f"ensemble_member.{m}.params").write_text("x")
     time.sleep(0.05)
     for m in members:
         (res / "ensemble" / "members" / f"{m}.nc").write_text("x")
@@ -82,7 +82,7 @@ def test_with_job_metadata_raising_members_rewrites_the_table_and_runs_only_the_
     jobs = dry_run_jobs(tmp_path)
     assert jobs.get("ensemble_table") == 1, jobs
     assert jobs.get("ensemble_member") == 2, jobs
-    assert jobs.get("ensemble_member_signature") == 2, jobs
+    assert jobs.get("params_stamp") == 2, jobs
 
 
 def test_with_job_metadata_editing_the_intensity_classes_reruns_every_member(tmp_path):
@@ -112,5 +112,5 @@ def test_with_job_metadata_editing_the_runout_block_reruns_every_member(tmp_path
     scene.write_text(yaml.safe_dump({**longer, "ensemble": ENSEMBLE}))
     jobs = dry_run_jobs(tmp_path)
     assert jobs.get("ensemble_member") == 3, jobs
-    assert jobs.get("ensemble_member_signature") == 3, jobs
+    assert jobs.get("params_stamp") == 4, jobs  # one per member and the runout job's blocks
     assert jobs.get("runout") == 1, jobs

@@ -50,15 +50,24 @@ def ancient_scene_file(wildcards):
 # file's time stamp, whatever runs above it. It keeps its params entry too: Snakemake notices a
 # missing stamp only below a job that runs, so in a results tree from before the stamps the params
 # entry reruns the job (and the stamp is written then).
-PARAM_STAMPS = {}  # stamp name -> function of the owner (scene or study folder) giving the value
+PARAM_STAMPS = {}  # stamp name -> function of the owner (scene or study folder) [and key] giving the value
 
 
-def params_file(name, value, owner=lambda wildcards: wildcards.scene):
-    """Input entry: results/<owner>/params/<name>.params, rewritten (by rule params_stamp) when
-    ``value(owner)`` changes; ``owner(wildcards)``: the scene (default) or the study folder. The
-    value is registered by name at parse time: the stamp job may run in a process of its own."""
+def params_file(name, value, owner=lambda wildcards: wildcards.scene, key=None):
+    """Input entry: results/<owner>/params/<name>[.<key>].params, rewritten (by rule params_stamp)
+    when ``value(owner)`` (with ``key``: ``value(owner, key)``) changes; ``owner(wildcards)``: the
+    scene (default) or the study folder; ``key(wildcards)``: one stamp per job of a rule (an
+    ensemble member). The value is registered by name at parse time: the stamp job may run in a
+    process of its own."""
     PARAM_STAMPS[name] = value
-    return lambda wildcards: f"results/{owner(wildcards)}/params/{name}.params"
+    if key is None:
+        return lambda wildcards: f"results/{owner(wildcards)}/params/{name}.params"
+    return lambda wildcards: f"results/{owner(wildcards)}/params/{name}.{key(wildcards)}.params"
+
+
+def _stamp_value(wildcards):
+    name, _, key = wildcards.name.partition(".")
+    return PARAM_STAMPS[name](wildcards.owner, key) if key else PARAM_STAMPS[name](wildcards.owner)
 
 
 def scene_blocks_file(stage):
@@ -74,7 +83,7 @@ rule params_stamp:
         name="[^/]+",
     localrule: True
     params:
-        value=lambda wildcards: PARAM_STAMPS[wildcards.name](wildcards.owner),
+        value=_stamp_value,
     run:
         with open(output[0], "w") as fh:
             fh.write(str(params.value) + "\n")

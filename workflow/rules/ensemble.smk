@@ -4,16 +4,13 @@
 # The scene file, terrain.nc and members.csv are ancient() inputs of the members (editing the scene
 # reruns the cheap table job, which would otherwise rerun every member). What a member's result
 # depends on (its own values, the rest of the scene, the intensity classes and a digest of the files
-# the terrain is built from: sampling.signature) is the params of a local job per member,
-# ensemble_member_signature, that has no job upstream and writes it to signatures/{member}.json, a
-# plain input of the member. Snakemake checks the params of a job only while no job upstream of it
-# reruns (it masks the rest), so the params must sit on a job with nothing upstream: on the member
-# itself a rerunning table job would hide every change (the member keeps the signature as params
-# too, for results trees from before the signature files). Raising `members` thus runs only the new
-# members (member i's values do not depend on the member count) while any other change of the
-# scene or of its terrain files reruns them all. A member reads its values from members.csv;
-# parameters.nc stays its (timestamped) input because the joint Bingham values it picks are not in
-# the signature.
+# the terrain is built from: sampling.signature) is its params and also a params stamp, one per
+# member (results/<scene>/params/ensemble_member.<member>.params, common.smk): on the member alone
+# the rerunning table job would hide the change from Snakemake's params check. Raising `members`
+# thus runs only the new members (member i's values do not depend on the member count) while any
+# other change of the scene or of its terrain files reruns them all. A member reads its values from
+# members.csv; parameters.nc stays its (timestamped) input because the joint Bingham values it picks
+# are not in the signature.
 from dfpipe.ensemble.sampling import member_table as _ensemble_member_table
 from dfpipe.ensemble.sampling import signature as _ensemble_signature
 
@@ -75,24 +72,12 @@ rule ensemble_table:
         "{params.py} -m dfpipe ensemble sample {input.scene} {params.samples} -o {output} > {log} 2>&1"
 
 
-rule ensemble_member_signature:
-    input:
-        scene=ancient(scene_file),
-    output:
-        "results/{scene}/ensemble/signatures/{member}.json",
-    localrule: True
-    params:
-        signature=lambda wildcards: ENSEMBLE_MEMBERS[wildcards.scene][wildcards.member],
-    run:
-        with open(output[0], "w") as fh:
-            fh.write(params.signature + "\n")
-
-
 rule ensemble_member:
     input:
         unpack(ensemble_samples),
         scene=ancient(scene_file),
-        signature="results/{scene}/ensemble/signatures/{member}.json",
+        signature=params_file("ensemble_member", lambda scene, member: ENSEMBLE_MEMBERS[scene][member],
+                              key=lambda wildcards: wildcards.member),
         terrain=ancient("results/{scene}/terrain.nc"),
         table=ancient("results/{scene}/ensemble/members.csv"),
         kernels=kernels_compiled("runout"),
