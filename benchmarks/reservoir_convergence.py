@@ -63,7 +63,9 @@ def case_list():
 
 
 
-def run_one(name, tau, eta, h, l0):
+def run_one(name, tau, eta, h, l0, dt=2.5e-4, with_dataset=False):
+    """One case at spacing l0 (m) and largest time step dt (s); one row of outputs (and the case
+    dataset with ``with_dataset``)."""
     import numba
 
     from dfpipe.reservoir.case import design_of, run_case
@@ -73,7 +75,7 @@ def run_one(name, tau, eta, h, l0):
     block = validate({"slope_deg": 10.0, "water_level": h,
                       "debris": {"concentration_law": {"alpha": 0.0181, "beta": 25.7}},
                       "source": {"type": "block", "block_area": 0.3, "block_thickness": 0.2},
-                      "numerics": {"l0": l0, "dt": 2.5e-4, "end_time": 6.0}}, "reservoir.schema.yaml", "convergence")
+                      "numerics": {"l0": l0, "dt": dt, "end_time": 6.0}}, "reservoir.schema.yaml", "convergence")
     busy0, own0 = cpu_ticks()
     t0 = time.perf_counter()
     ds = run_case(block, design_of(block, tau_b=tau, eta_b=eta, slope_deg=10.0, water_level=h))
@@ -86,7 +88,7 @@ def run_one(name, tau, eta, h, l0):
                steps=int(ds.attrs["steps"]), wall_time_s=wall,
                particle_steps_per_s=float(ds.attrs["particle_steps_per_second"]),
                other_load_cores=round(max((busy1 - busy0) - (own1 - own0), 0.0) / wall, 2))
-    return row
+    return (row, ds) if with_dataset else row
 
 
 def richardson(l0s, vals):
@@ -190,8 +192,50 @@ def plot(err: pd.DataFrame):
     plt.close(fig)
 
 
+SCATTER = OUT / "reservoir_run_scatter.csv"  # written by benchmarks/reservoir_run_scatter.py
+
+
+def with_scatter(err: pd.DataFrame) -> pd.DataFrame:
+    """``err`` with the run-to-run scatter of each case, output and l0 where it was measured
+    (standard deviation over runs whose time step differs by 0.1 %; loads relative to the mean) and
+    ``beyond_scatter``: whether the estimated error exceeds twice that scatter (else the Richardson
+    estimate of that single run cannot be told from chaos)."""
+    if not SCATTER.exists():
+        return err
+    sc = pd.read_csv(SCATTER)
+    sc = sc[sc.members > 1]
+    rel = [sd if k in ABSOLUTE else sd / abs(mu) for k, sd, mu in zip(sc.output, sc["std"], sc["mean"])]
+    sc = sc.assign(run_scatter=rel, l0=sc.l0.round(6))[["case", "output", "l0", "run_scatter"]]
+    out = err.assign(l0=err.l0.round(6)).merge(sc, on=["case", "output", "l0"], how="left")
+    out["beyond_scatter"] = np.where(out.run_scatter.notna(), out.error > 2.0 * out.run_scatter, np.nan)
+    return out
+
+
+def scatter_lines(err: pd.DataFrame) -> list[str]:
+    """Per l0 with scatter runs: for each rule output, the largest scatter and on how many cases it
+    exceeds the rule, and how many estimated errors stand out from twice the scatter."""
+    if "run_scatter" not in err:
+        return ["Run-to-run scatter: not measured (benchmarks/reservoir_run_scatter.py)."]
+    lines = ["Run-to-run scatter (benchmarks/reservoir_run_scatter.py: standard deviation over runs whose "
+             "largest time step differs by 0.1 %), per l0 and rule output: the largest over the cases, the cases "
+             "where it exceeds the rule (no single run can show the rule met there), and the estimated errors "
+             "larger than twice the scatter:", ""]
+    for l0 in sorted(err.loc[err.run_scatter.notna(), "l0"].unique(), reverse=True):
+        e = err[(err.l0 == l0) & err.run_scatter.notna()]
+        parts = []
+        for k, tol in RULE.items():
+            g = e[e.output == k]
+            if g.empty:
+                continue
+            parts.append(f"{k} {g.run_scatter.max():.4g} ({int((g.run_scatter > tol).sum())} of {len(g)} above {tol:g};"
+                         f" {int(g.beyond_scatter.astype(bool).sum())} errors beyond 2x scatter)")
+        lines.append(f"- l0 = {l0:g} m: " + "; ".join(parts))
+    return lines + [""]
+
+
 def report(runs, err, cases):
     choice = default_l0(err, cases)
+    err = with_scatter(err)
     have = runs.groupby("l0")["case"].apply(lambda s: ", ".join(sorted(s))).to_dict()
     missing = {l0: sorted(set(cases) - set(runs[runs.l0 == l0]["case"])) for l0 in L0}
     text = ["# Reservoir: convergence of the case outputs with l0 (1 thread, shared 2-core machine)", "",
@@ -202,6 +246,7 @@ def report(runs, err, cases):
             "Runs present: " + "; ".join(f"l0 = {k:g}: {v}" for k, v in sorted(have.items(), reverse=True)), "",
             "Missing at the study resolutions: " + "; ".join(f"l0 = {k:g}: {', '.join(v) or 'none'}"
                                                              for k, v in missing.items()), "",
+            *scatter_lines(err),
             "## Runs", "", runs.to_markdown(index=False, floatfmt=".4g"), "",
             "## Estimated errors", "", err.to_markdown(index=False, floatfmt=".4g"), ""]
     (OUT / "reservoir_convergence.md").write_text("\n".join(text))

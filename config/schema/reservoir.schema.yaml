@@ -87,7 +87,7 @@ properties:
       dt: {type: number, exclusiveMinimum: 0, default: 0.00025, description: "Largest time step (s). The step is min(dt, courant l0 / max(max|u|, U)) with U = sqrt(U_in^2 + 2 g H) the largest speed expected (H the drop from the slope top plus the block thickness or crest height, U_in the peak inflow speed), so it stays bounded while nothing moves; steps are shortened to end exactly on every output_interval and snapshot_interval time and on end_time."}
       courant: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.1, description: "Courant number max|u| dt/l0."}
       end_time: {type: number, exclusiveMinimum: 0, default: 6.0, description: "Simulated time (s, model scale)."}
-      output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "Interval of the probe time series (s); loads and discharges are averaged over it."}
+      output_interval: {type: number, exclusiveMinimum: 0, default: 0.05, description: "Interval of the probe time series (s); each load is the median of the steps in the interval (a single-step pressure spike does not reach it), each discharge their mean."}
       snapshot_interval: {type: number, exclusiveMinimum: 0, default: 0.5, description: "Interval of the particle snapshots (s)."}
       collision_coefficient: {type: number, minimum: 0, maximum: 1, default: 0.2, description: "Restitution coefficient e of the collision model ('parameter for collision condition' of Shibata et al. 2026)."}
       collision_distance: {type: number, exclusiveMinimum: 0, maximum: 1, default: 0.5, description: "Collision distance (in l0)."}

@@ -117,3 +117,17 @@ def test_reservoir_note_states_the_recorded_discretisation_error_per_l0():
     small = xr.Dataset(attrs={"l0": 0.005, "capture_rate_discretisation_error": 0.004,
                               "peak_horizontal_load_discretisation_error": 0.03})
     assert "; within the resolution rule" in discretisation_note([small])
+
+
+def test_reservoir_note_states_the_recorded_run_scatter_per_l0():
+    import xarray as xr
+
+    from dfpipe.report.sections.reservoir import discretisation_note
+
+    a = xr.Dataset(attrs={"l0": 0.04, "capture_rate_run_scatter": 0.021, "peak_horizontal_load_run_scatter": 0.14})
+    b = xr.Dataset(attrs={"l0": 0.04, "capture_rate_run_scatter": 0.035})
+    c = xr.Dataset(attrs={"l0": 0.02})
+    note = discretisation_note([a, b, c])
+    scatter = note.split("Run-to-run scatter")[1]
+    assert "at l0 = 0.04 m: C_cap ±0.035, peak H load ±14 %" in scatter  # the largest of the two files
+    assert "at l0 = 0.02 m: not measured" in scatter

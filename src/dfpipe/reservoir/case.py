@@ -397,33 +397,61 @@ def _dataset(block, design, sec, m, probes, initial_debris, initial_total, rho_d
     return ds
 
 
-def discretisation_error(l0: float) -> dict:
-    """Estimated discretisation error of the capture rates (absolute) and peak loads (relative) at
-    ``l0``, from the table the convergence study writes (src/dfpipe/reservoir/discretisation_error.yaml,
-    benchmarks/reservoir_convergence.py); empty where that l0 was not studied."""
+def _l0_table(name: str, l0: float) -> dict:
+    """The row for ``l0`` of a per-l0 table the benchmarks write into the package (``name`` in
+    src/dfpipe/reservoir/); empty where that l0 is not in it or the table is missing."""
     from importlib import resources
 
     import yaml
 
     try:
-        table = yaml.safe_load(resources.files("dfpipe.reservoir").joinpath("discretisation_error.yaml").read_text())
+        table = yaml.safe_load(resources.files("dfpipe.reservoir").joinpath(name).read_text())
     except (FileNotFoundError, OSError):
         return {}
     for key, row in ((table or {}).get("l0") or {}).items():
         if np.isclose(float(key), l0, rtol=1e-9, atol=0.0):
-            return {k: float(v) for k, v in row.items() if k != "cases"} | {"cases": int(row.get("cases", 0))}
+            return {k: (int(v) if k in ("cases", "members") else float(v)) for k, v in row.items()}
     return {}
+
+
+def discretisation_error(l0: float) -> dict:
+    """Estimated discretisation error of the capture rates (absolute) and peak loads (relative) at
+    ``l0``, from the table the convergence study writes (src/dfpipe/reservoir/discretisation_error.yaml,
+    benchmarks/reservoir_convergence.py); empty where that l0 was not studied."""
+    return _l0_table("discretisation_error.yaml", l0)
+
+
+def run_scatter(l0: float) -> dict:
+    """Run-to-run scatter (standard deviation over runs whose time step differs by 0.1 %) of the
+    capture rates (absolute) and peak loads (relative) at ``l0``: the largest over the cases, and
+    ``<output>_median``, from src/dfpipe/reservoir/run_scatter.yaml (benchmarks/reservoir_run_scatter.py);
+    empty where that l0 was not studied."""
+    return _l0_table("run_scatter.yaml", l0)
+
+
+ERROR_OUTPUTS = ("capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load")
 
 
 def _discretisation_attrs(l0: float) -> dict:
     err = discretisation_error(l0)
     if not err:
-        return {"discretisation_error": f"not estimated at l0 = {l0:g} m (see benchmarks/reservoir_convergence.py)"}
-    out = {"discretisation_error": f"largest over {err['cases']} convergence-study cases at l0 = {l0:g} m "
-                                   "(Richardson estimate; capture rates absolute, loads relative)"}
-    for k in ("capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load"):
+        out = {"discretisation_error": f"not estimated at l0 = {l0:g} m (see benchmarks/reservoir_convergence.py)"}
+    else:
+        out = {"discretisation_error": f"largest over {err['cases']} convergence-study cases at l0 = {l0:g} m "
+                                       "(Richardson estimate; capture rates absolute, loads relative)"}
+    for k in ERROR_OUTPUTS:
         if k in err:
             out[f"{k}_discretisation_error"] = err[k]  # the names the capture stage reads
+    sc = run_scatter(l0)
+    if not sc:
+        out["run_scatter"] = f"not measured at l0 = {l0:g} m (see benchmarks/reservoir_run_scatter.py)"
+        return out
+    out["run_scatter"] = (f"largest standard deviation over {sc['cases']} cases of {sc['members']} runs each at "
+                          f"l0 = {l0:g} m whose time step differs by 0.1 % (chaotic growth of a tiny "
+                          "perturbation; capture rates absolute, loads relative)")
+    for k in ERROR_OUTPUTS:
+        if k in sc:
+            out[f"{k}_run_scatter"] = sc[k]
     return out
 
 

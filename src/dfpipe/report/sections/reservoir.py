@@ -54,28 +54,44 @@ ERROR_ATTRS = (("capture_rate", "C_cap", False), ("capture_rate_debris", "C_cap 
                ("peak_horizontal_load", "peak H load", True), ("peak_vertical_load", "peak V load", True))
 
 
+def _largest_attr(attrs, name: str) -> float | None:
+    values = [float(a[name]) for a in attrs if name in a]
+    return max(values) if values else None
+
+
+def _error_text(label: str, value: float, relative: bool) -> str:
+    return f"{label} ±{100 * value:.0f} %" if relative else f"{label} ±{value:.3f}"
+
+
 def discretisation_note(datasets) -> str:
     """What the case files record of their discretisation error (``<variable>_discretisation_error``
-    attributes, from the resolution study; loads relative), per l0: the largest over the cases."""
+    attributes, from the resolution study; loads relative) and of the run-to-run scatter of a single
+    run (``<variable>_run_scatter``), per l0: the largest over the cases."""
     by_l0: dict = {}
     for ds in datasets:
         by_l0.setdefault(ds.attrs.get("l0"), []).append(ds.attrs)
-    parts, converged = [], True
+    parts, scatter, converged = [], [], True
     for l0, attrs in by_l0.items():
         where = f"l0 = {l0:g} m" if isinstance(l0, (int, float, np.number)) else "an unrecorded l0"
-        found = []
+        found, spread = [], []
         for name, label, relative in ERROR_ATTRS:
-            values = [float(a[f"{name}_discretisation_error"]) for a in attrs if f"{name}_discretisation_error" in a]
-            if values:
-                e = max(values)
+            e = _largest_attr(attrs, f"{name}_discretisation_error")
+            if e is not None:
                 converged &= e <= (RULE_LOAD if relative else RULE_RATE)
-                found.append(f"{label} ±{100 * e:.0f} %" if relative else f"{label} ±{e:.3f}")
+                found.append(_error_text(label, e, relative))
+            s = _largest_attr(attrs, f"{name}_run_scatter")
+            if s is not None:
+                spread.append(_error_text(label, s, relative))
         converged &= bool(found)
         parts.append(f"at {where}: " + (", ".join(found) if found else "not estimated"))
+        scatter.append(f"at {where}: " + (", ".join(spread) if spread else "not measured"))
     verdict = ("within the resolution rule (capture rates 0.01, loads 5 %)" if converged else
                "unconverged: not within the resolution rule (capture rates 0.01, loads 5 %) or not estimated")
     return ("Discretisation error of the case values (resolution study, recorded in the case files): "
-            + "; ".join(parts) + f"; {verdict}. The splash column has no error estimate.")
+            + "; ".join(parts) + f"; {verdict}. Run-to-run scatter of a single case (one standard deviation "
+            "over runs whose time step differs by 0.1 %: the flow is chaotic, so a single run's capture rate "
+            "and peak load are uncertain by this much at the same resolution): " + "; ".join(scatter)
+            + ". The splash column has no error estimate.")
 
 
 def capture_scatter(scene, rows) -> Figure | None:

@@ -1,0 +1,223 @@
+"""Run-to-run scatter of the reservoir case outputs: how much of the l0-to-l0 change is chaos.
+
+A debris front plunging into water is a chaotic flow: a perturbation far below the discretisation
+error grows until single particles (the overflow counts, the load peaks, the splash) differ. This
+script runs each case of benchmarks/reservoir_convergence.py several times at the same l0 with the
+largest time step changed by 0.1 % per member (dt = 2.5e-4 s x (1 - 0.001 k), k = 0 .. members-1).
+A 0.1 % change of dt moves the O(dt) time-stepping error by 0.1 % of itself, so what separates the
+members is the growth of that perturbation, not the discretisation.
+
+Per case, l0 and output (capture rates, peak loads, splash, and the sustained loads: the largest
+moving mean of the load series over 0.25 s, against the peak of single 0.05 s intervals that the case
+file reports): the members' mean, standard deviation
+(ddof 1), least and largest value. Per case, output and pair of successive l0: the change of the
+mean, its standard error sqrt(s1^2/n1 + s2^2/n2), and the single-member change (member 0, the
+convergence study's dt) against the scatter. If the scatter at an l0 is as large as the rule of the
+default l0 (capture rates 0.01, loads 5 %), no single run at that l0 can show the rule met, however
+the error estimate is made.
+
+Files: benchmarks/results/reservoir_run_scatter_runs.csv (one row per run, appended as each run
+ends; runs already there are skipped), reservoir_run_scatter.{md,csv} (the analysis) and
+src/dfpipe/reservoir/run_scatter.yaml (per l0 with at least 3 runs per case: the largest and median
+scatter over the cases, which every case file quotes).
+
+Run: PYTHONPATH=src python benchmarks/reservoir_run_scatter.py [--cases NAME,...] [--l0 0.04,0.02]
+     [--members 4] [--workers 2] [--analyse-only]. One thread per run.
+"""
+
+from __future__ import annotations
+
+import argparse
+import multiprocessing as mp
+import sys
+import time
+from concurrent.futures import ProcessPoolExecutor, as_completed
+from pathlib import Path
+
+import numpy as np
+import pandas as pd
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import reservoir_convergence as conv  # noqa: E402  (same cases, same run, same outputs)
+
+OUT = conv.OUT
+RUNS = OUT / "reservoir_run_scatter_runs.csv"
+DT = 2.5e-4  # the convergence study's largest time step (s)
+DT_STEP = 0.001  # relative change of dt from one member to the next
+OUTPUTS = ("capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load",
+           "sustained_horizontal_load", "sustained_vertical_load", "max_height_above_flow")
+RELATIVE = {"peak_horizontal_load", "peak_vertical_load", "sustained_horizontal_load", "sustained_vertical_load"}
+RULE = dict(conv.RULE)  # capture rates absolute (0.01), loads relative (5 %)
+TABLE = conv.TABLE.with_name("run_scatter.yaml")
+MIN_MEMBERS = 3  # an l0 enters the package table only with at least this many runs per case
+NINE = [f"tau{t:g}_eta{e:g}_h0.18" for t in (3, 15, 60) for e in (0.01, 0.3, 10)]
+
+
+SUSTAINED_S = 0.25  # window (s) of the moving mean of the load series for the sustained peak
+
+
+def sustained_peak(ds, name: str) -> float:
+    """Largest moving mean of the load series ``name`` over SUSTAINED_S (whole output intervals):
+    a load held for that long, against the peak of single intervals."""
+    t = ds["time"].values
+    v = ds[name].values
+    width = max(1, int(round(SUSTAINED_S / float(np.median(np.diff(t))))))
+    return float(np.convolve(v, np.full(width, 1.0 / width), mode="valid").max()) if len(v) >= width else float(v.max())
+
+
+def run_member(name: str, l0: float, member: int) -> dict:
+    tau, eta, h = conv.case_list()[name]
+    factor = 1.0 - DT_STEP * member
+    row, ds = conv.run_one(name, tau, eta, h, l0, dt=DT * factor, with_dataset=True)
+    row.update(member=member, dt=DT * factor,
+               sustained_horizontal_load=sustained_peak(ds, "horizontal_load"),
+               sustained_vertical_load=sustained_peak(ds, "vertical_load"))
+    return row
+
+
+def _done(runs: pd.DataFrame, name: str, l0: float, member: int) -> bool:
+    return not runs.empty and bool(((runs.case == name) & np.isclose(runs.l0, l0) & (runs.member == member)).any())
+
+
+def _append(row: dict) -> pd.DataFrame:
+    runs = pd.read_csv(RUNS) if RUNS.exists() else pd.DataFrame()
+    runs = pd.concat([runs, pd.DataFrame([row])], ignore_index=True)
+    runs = runs.drop_duplicates(subset=["case", "l0", "member"], keep="last")
+    tmp = RUNS.with_suffix(".csv.tmp")
+    runs.to_csv(tmp, index=False)
+    tmp.replace(RUNS)  # a reader never sees a half-written table
+    return runs
+
+
+def scatter(runs: pd.DataFrame) -> pd.DataFrame:
+    """Mean, standard deviation, least and largest value of each output per case and l0."""
+    rows = []
+    for (name, l0), g in runs.groupby(["case", "l0"], sort=False):
+        for k in (k for k in OUTPUTS if k in g):  # older rows may lack the sustained loads
+            v = g[k].to_numpy(float)
+            rows.append(dict(case=name, l0=l0, output=k, members=len(v), mean=v.mean(),
+                             std=v.std(ddof=1) if len(v) > 1 else np.nan, least=v.min(), largest=v.max()))
+    return pd.DataFrame(rows).sort_values(["case", "output", "l0"], ascending=[True, True, False])
+
+
+def _relative(k: str, value: float, scale: float) -> float:
+    return value / abs(scale) if k in RELATIVE else value
+
+
+def changes(sc: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
+    """Per case, output and successive l0 pair: the change of the mean against its standard error,
+    and member 0's change against the scatter (relative for the loads, as in the rule)."""
+    rows = []
+    for (name, k), g in sc.groupby(["case", "output"], sort=False):
+        g = g.sort_values("l0", ascending=False).reset_index(drop=True)
+        for a, b in zip(g.index[:-1], g.index[1:]):
+            coarse, fine = g.loc[a], g.loc[b]
+            if coarse.members < 2 or fine.members < 2:
+                continue
+            m0 = runs[(runs.case == name) & (runs.member == 0)]
+            v0c = m0[np.isclose(m0.l0, coarse.l0)][k]
+            v0f = m0[np.isclose(m0.l0, fine.l0)][k]
+            single = float(v0f.iloc[0] - v0c.iloc[0]) if len(v0c) and len(v0f) else np.nan
+            se = float(np.hypot(coarse["std"] / np.sqrt(coarse.members), fine["std"] / np.sqrt(fine.members)))
+            scale = fine["mean"]
+            rows.append(dict(case=name, output=k, l0_coarse=coarse.l0, l0_fine=fine.l0,
+                             change_of_mean=_relative(k, fine["mean"] - coarse["mean"], scale),
+                             standard_error=_relative(k, se, scale),
+                             single_run_change=_relative(k, single, scale),
+                             scatter_fine=_relative(k, fine["std"], scale),
+                             scatter_coarse=_relative(k, coarse["std"], coarse["mean"]),
+                             rule=RULE.get(k.replace("sustained", "peak"), np.nan)))
+    return pd.DataFrame(rows)
+
+
+def summary(sc: pd.DataFrame) -> pd.DataFrame:
+    """Per l0 and output: the median and largest scatter over the cases (relative for loads), and on
+    how many cases it exceeds the rule."""
+    rows = []
+    for (l0, k), g in sc.groupby(["l0", "output"], sort=False):
+        g = g[g.members > 1]
+        if g.empty:
+            continue
+        s = np.array([_relative(k, sd, mu) for sd, mu in zip(g["std"], g["mean"])])
+        tol = RULE.get(k.replace("sustained", "peak"), np.nan)
+        rows.append(dict(l0=l0, output=k, cases=len(g), members=int(g.members.min()),
+                         median_scatter=float(np.median(s)), largest_scatter=float(s.max()),
+                         rule=tol, cases_scatter_above_rule=int((s > tol).sum()) if np.isfinite(tol) else np.nan))
+    return pd.DataFrame(rows).sort_values(["output", "l0"], ascending=[True, False])
+
+
+def write_table(sc: pd.DataFrame) -> None:
+    """Per l0 (cases with at least MIN_MEMBERS runs): the largest and the median scatter over the
+    cases of the capture rates (absolute) and peak loads (relative), for the case files to quote."""
+    lines = ["# Run-to-run scatter of the reservoir case outputs, per particle spacing l0: standard",
+             "# deviation over runs whose largest time step differs by 0.1 % (benchmarks/reservoir_run_scatter.py;",
+             "# capture rates absolute, loads relative to the mean). largest / median: over the cases.",
+             "# Generated by that script; do not edit by hand.", "l0:"]
+    for l0 in sorted(sc["l0"].unique(), reverse=True):
+        g = sc[np.isclose(sc.l0, l0) & (sc.members >= MIN_MEMBERS)]
+        if g.empty:
+            continue
+        lines += [f"  {l0:g}:", f"    cases: {g['case'].nunique()}", f"    members: {int(g['members'].min())}"]
+        for k in RULE:
+            e = g[g.output == k]
+            s = np.array([_relative(k, sd, mu) for sd, mu in zip(e["std"], e["mean"])])
+            lines += [f"    {k}: {float(s.max()):.4g}", f"    {k}_median: {float(np.median(s)):.4g}"]
+    TABLE.write_text("\n".join(lines) + "\n")
+
+
+def report(runs: pd.DataFrame) -> None:
+    sc = scatter(runs)
+    ch = changes(sc, runs)
+    sm = summary(sc)
+    text = ["# Reservoir: run-to-run scatter of the case outputs (benchmarks/reservoir_run_scatter.py)", "",
+            f"Members: the convergence study's case with the largest time step {DT:g} s x (1 - {DT_STEP:g} k), "
+            "k = 0 .. members-1 (member 0 is the study's run). Scatter: standard deviation over the members "
+            "(ddof 1); capture rates absolute, loads relative to the mean, splash "
+            "(max_height_above_flow) in m. Rule of the default l0: capture rates 0.01, loads 0.05. "
+            "1 thread per run, two runs at a time on the shared 2-core machine.", "",
+            "## Scatter per l0 (over the cases)", "", sm.to_markdown(index=False, floatfmt=".4g"), "",
+            "## Change with l0 against the scatter", "",
+            "change_of_mean: mean at l0_fine minus mean at l0_coarse; standard_error: of that change; "
+            "single_run_change: the same for member 0 alone (what the convergence study sees); "
+            "scatter_fine / scatter_coarse: the standard deviation at each l0.", "",
+            ch.to_markdown(index=False, floatfmt=".4g"), "",
+            "## Per case and l0", "", sc.to_markdown(index=False, floatfmt=".4g"), ""]
+    (OUT / "reservoir_run_scatter.md").write_text("\n".join(text))
+    sc.to_csv(OUT / "reservoir_run_scatter.csv", index=False)
+    write_table(sc)
+
+
+def main(argv=None) -> None:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n")[0])
+    ap.add_argument("--cases", default=None, help="comma-separated case names (default: the nine at h 0.18 m)")
+    ap.add_argument("--l0", default="0.04,0.02", help="comma-separated l0 values in m (default 0.04,0.02)")
+    ap.add_argument("--members", type=int, default=4, help="runs per case and l0 (default 4)")
+    ap.add_argument("--workers", type=int, default=2, help="runs at a time, one thread each (default 2)")
+    ap.add_argument("--analyse-only", action="store_true")
+    a = ap.parse_args(argv)
+    known = conv.case_list()
+    pick = a.cases.split(",") if a.cases else NINE
+    unknown = [c for c in pick if c not in known]
+    if unknown:
+        sys.exit(f"unknown case(s) {unknown}; known: {', '.join(known)}")
+    if a.members < 1 or a.workers < 1:
+        sys.exit("--members and --workers must be at least 1")
+    OUT.mkdir(exist_ok=True)
+    runs = pd.read_csv(RUNS) if RUNS.exists() else pd.DataFrame()
+    if not a.analyse_only:
+        todo = [(name, float(l0), k) for l0 in a.l0.split(",") for name in pick for k in range(a.members)
+                if not _done(runs, name, float(l0), k)]
+        with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as pool:
+            futures = {pool.submit(run_member, *job): job for job in todo}
+            for f in as_completed(futures):
+                row = f.result()
+                print(f"{time.strftime('%H:%M:%S')} done {futures[f]}: C_cap {row['capture_rate']:.4f} "
+                      f"C_cap^df {row['capture_rate_debris']:.4f} load {row['peak_horizontal_load']:.1f} N/m "
+                      f"({row['wall_time_s']:.0f} s)", flush=True)
+                runs = _append(row)
+    if not runs.empty:
+        report(runs)
+
+
+if __name__ == "__main__":
+    main()
