@@ -380,3 +380,23 @@ def test_member_run_holds_its_sampled_release_volume(tmp_path):
     assert ds.attrs["value:runout.friction.friction_angle_deg"] == pytest.approx(
         row["runout.friction.friction_angle_deg"])
     assert float(np.nanmax(ds["peak_flow_thickness"].values)) > 0
+
+
+def test_member_signature_hashes_each_scene_file_once_and_follows_its_content(tmp_path, monkeypatch):
+    import os
+    from pathlib import Path
+
+    dem = tmp_path / "dem.tif"
+    dem.write_bytes(b"first")
+    scene = {"_file": str(tmp_path / "s.yaml"), "terrain": {"path": "dem.tif"}, "release": [],
+             "ensemble": {"sampler": "sobol", "seed": 1, "members": 4}}
+    reads = []
+    real = Path.read_bytes
+    monkeypatch.setattr(Path, "read_bytes", lambda self: reads.append(self.name) or real(self))
+    sampling._file_digest.cache_clear()
+    first = {sampling.signature(scene, {"member": k}) for k in range(50)}
+    assert reads == ["dem.tif"] and len(first) == 50  # one read for 50 members, one signature each
+    dem.write_bytes(b"second")
+    os.utime(dem, ns=(dem.stat().st_atime_ns, dem.stat().st_mtime_ns + 10**9))
+    assert sampling.signature(scene, {"member": 0}) not in first
+    assert reads == ["dem.tif", "dem.tif"]

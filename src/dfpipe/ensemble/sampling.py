@@ -11,9 +11,11 @@ sequence (Owen scrambling, fixed seed), ``lhs`` the first N rows of one Latin hy
 from __future__ import annotations
 
 import copy
+import functools
 import math
 import warnings
 from dataclasses import dataclass
+from pathlib import Path
 
 import numpy as np
 import pandas as pd
@@ -279,8 +281,6 @@ def signature(scene: dict, row: dict) -> str:
 def _input_digests(scene: dict) -> dict:
     """SHA-256 of the files the scene's terrain is built from (raster, polygons): the members read
     terrain.nc as an ancient input, so a changed file must change their signature instead."""
-    import hashlib
-
     from dfpipe.scene import resolve_path
 
     names = [(scene.get("terrain") or {}).get("path")]
@@ -290,5 +290,15 @@ def _input_digests(scene: dict) -> dict:
     for name in filter(None, names):
         path = resolve_path(scene, name)
         if path.is_file():
-            out[name] = hashlib.sha256(path.read_bytes()).hexdigest()
+            st = path.stat()
+            out[name] = _file_digest(str(path), st.st_mtime_ns, st.st_size)
     return out
+
+
+@functools.lru_cache(maxsize=256)
+def _file_digest(path: str, mtime_ns: int, size: int) -> str:
+    """SHA-256 of a file, read once per (path, modification time, size): the workflow asks for the
+    signature of every member at each parse, and they share the scene's files."""
+    import hashlib
+
+    return hashlib.sha256(Path(path).read_bytes()).hexdigest()
