@@ -63,9 +63,9 @@ def case_list():
 
 
 
-def run_one(name, tau, eta, h, l0, dt=2.5e-4, with_dataset=False):
-    """One case at spacing l0 (m) and largest time step dt (s); one row of outputs (and the case
-    dataset with ``with_dataset``)."""
+def run_one(name, tau, eta, h, l0, dt=2.5e-4, with_dataset=False, numerics=None):
+    """One case at spacing l0 (m) and largest time step dt (s), with further ``numerics`` keys of the
+    scene block; one row of outputs (and the case dataset with ``with_dataset``)."""
     import numba
 
     from dfpipe.reservoir.case import design_of, run_case
@@ -75,7 +75,7 @@ def run_one(name, tau, eta, h, l0, dt=2.5e-4, with_dataset=False):
     block = validate({"slope_deg": 10.0, "water_level": h,
                       "debris": {"concentration_law": {"alpha": 0.0181, "beta": 25.7}},
                       "source": {"type": "block", "block_area": 0.3, "block_thickness": 0.2},
-                      "numerics": {"l0": l0, "dt": dt, "end_time": 6.0}}, "reservoir.schema.yaml", "convergence")
+                      "numerics": {"l0": l0, "dt": dt, "end_time": 6.0, **(numerics or {})}}, "reservoir.schema.yaml", "convergence")
     busy0, own0 = cpu_ticks()
     t0 = time.perf_counter()
     ds = run_case(block, design_of(block, tau_b=tau, eta_b=eta, slope_deg=10.0, water_level=h))
@@ -203,7 +203,7 @@ def with_scatter(err: pd.DataFrame) -> pd.DataFrame:
     if not SCATTER.exists():
         return err
     sc = pd.read_csv(SCATTER)
-    sc = sc[sc.members > 1]
+    sc = sc[(sc.members > 1) & (sc.scheme == "standard")] if "scheme" in sc else sc[sc.members > 1]
     rel = [sd if k in ABSOLUTE else sd / abs(mu) for k, sd, mu in zip(sc.output, sc["std"], sc["mean"])]
     sc = sc.assign(run_scatter=rel, l0=sc.l0.round(6))[["case", "output", "l0", "run_scatter"]]
     out = err.assign(l0=err.l0.round(6)).merge(sc, on=["case", "output", "l0"], how="left")
@@ -227,8 +227,9 @@ def scatter_lines(err: pd.DataFrame) -> list[str]:
             g = e[e.output == k]
             if g.empty:
                 continue
-            parts.append(f"{k} {g.run_scatter.max():.4g} ({int((g.run_scatter > tol).sum())} of {len(g)} above {tol:g};"
-                         f" {int(g.beyond_scatter.astype(bool).sum())} errors beyond 2x scatter)")
+            parts.append(f"{k} {g.run_scatter.max():.4g} (above {tol:g} on {int((g.run_scatter > tol).sum())} of "
+                         f"{len(g)} cases; estimated error beyond twice the scatter on "
+                         f"{int(g.beyond_scatter.astype(bool).sum())})")
         lines.append(f"- l0 = {l0:g} m: " + "; ".join(parts))
     return lines + [""]
 

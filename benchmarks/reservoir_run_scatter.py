@@ -21,8 +21,12 @@ ends; runs already there are skipped), reservoir_run_scatter.{md,csv} (the analy
 src/dfpipe/reservoir/run_scatter.yaml (per l0 with at least 3 runs per case: the largest and median
 scatter over the cases, which every case file quotes).
 
+With --scheme still_water the members use the still-water settings (docs/reservoir.md), to see
+whether a reservoir that stays at rest before the debris arrives scatters less; the package table
+holds the standard scheme only.
+
 Run: PYTHONPATH=src python benchmarks/reservoir_run_scatter.py [--cases NAME,...] [--l0 0.04,0.02]
-     [--members 4] [--workers 2] [--analyse-only]. One thread per run.
+     [--members 4] [--workers 2] [--scheme standard|still_water] [--analyse-only]. One thread per run.
 """
 
 from __future__ import annotations
@@ -65,24 +69,35 @@ def sustained_peak(ds, name: str) -> float:
     return float(np.convolve(v, np.full(width, 1.0 / width), mode="valid").max()) if len(v) >= width else float(v.max())
 
 
-def run_member(name: str, l0: float, member: int) -> dict:
+SCHEMES = {"standard": {},  # the default numerics
+           "still_water": {"pressure_scheme": "still_water", "density_relaxation": 0.001}}  # docs/reservoir.md
+
+
+def run_member(name: str, l0: float, member: int, scheme: str = "standard") -> dict:
     tau, eta, h = conv.case_list()[name]
     factor = 1.0 - DT_STEP * member
-    row, ds = conv.run_one(name, tau, eta, h, l0, dt=DT * factor, with_dataset=True)
-    row.update(member=member, dt=DT * factor,
+    row, ds = conv.run_one(name, tau, eta, h, l0, dt=DT * factor, with_dataset=True, numerics=SCHEMES[scheme])
+    row.update(member=member, dt=DT * factor, scheme=scheme,
                sustained_horizontal_load=sustained_peak(ds, "horizontal_load"),
                sustained_vertical_load=sustained_peak(ds, "vertical_load"))
     return row
 
 
-def _done(runs: pd.DataFrame, name: str, l0: float, member: int) -> bool:
-    return not runs.empty and bool(((runs.case == name) & np.isclose(runs.l0, l0) & (runs.member == member)).any())
+def _read_runs() -> pd.DataFrame:
+    runs = pd.read_csv(RUNS) if RUNS.exists() else pd.DataFrame()
+    if not runs.empty:
+        runs["scheme"] = runs["scheme"].fillna("standard") if "scheme" in runs else "standard"
+    return runs
+
+
+def _done(runs: pd.DataFrame, name: str, l0: float, member: int, scheme: str) -> bool:
+    return not runs.empty and bool(((runs.case == name) & np.isclose(runs.l0, l0) & (runs.member == member)
+                                    & (runs.scheme == scheme)).any())
 
 
 def _append(row: dict) -> pd.DataFrame:
-    runs = pd.read_csv(RUNS) if RUNS.exists() else pd.DataFrame()
-    runs = pd.concat([runs, pd.DataFrame([row])], ignore_index=True)
-    runs = runs.drop_duplicates(subset=["case", "l0", "member"], keep="last")
+    runs = pd.concat([_read_runs(), pd.DataFrame([row])], ignore_index=True)
+    runs = runs.drop_duplicates(subset=["case", "scheme", "l0", "member"], keep="last")
     tmp = RUNS.with_suffix(".csv.tmp")
     runs.to_csv(tmp, index=False)
     tmp.replace(RUNS)  # a reader never sees a half-written table
@@ -90,14 +105,16 @@ def _append(row: dict) -> pd.DataFrame:
 
 
 def scatter(runs: pd.DataFrame) -> pd.DataFrame:
-    """Mean, standard deviation, least and largest value of each output per case and l0."""
+    """Mean, standard deviation, least and largest value of each output per case, scheme and l0."""
     rows = []
-    for (name, l0), g in runs.groupby(["case", "l0"], sort=False):
+    if "scheme" not in runs:
+        runs = runs.assign(scheme="standard")
+    for (name, scheme, l0), g in runs.groupby(["case", "scheme", "l0"], sort=False):
         for k in (k for k in OUTPUTS if k in g):  # older rows may lack the sustained loads
             v = g[k].to_numpy(float)
-            rows.append(dict(case=name, l0=l0, output=k, members=len(v), mean=v.mean(),
+            rows.append(dict(case=name, scheme=scheme, l0=l0, output=k, members=len(v), mean=v.mean(),
                              std=v.std(ddof=1) if len(v) > 1 else np.nan, least=v.min(), largest=v.max()))
-    return pd.DataFrame(rows).sort_values(["case", "output", "l0"], ascending=[True, True, False])
+    return pd.DataFrame(rows).sort_values(["scheme", "case", "output", "l0"], ascending=[True, True, True, False])
 
 
 def _relative(k: str, value: float, scale: float) -> float:
@@ -108,19 +125,21 @@ def changes(sc: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     """Per case, output and successive l0 pair: the change of the mean against its standard error,
     and member 0's change against the scatter (relative for the loads, as in the rule)."""
     rows = []
-    for (name, k), g in sc.groupby(["case", "output"], sort=False):
+    if "scheme" not in runs:
+        runs = runs.assign(scheme="standard")
+    for (name, scheme, k), g in sc.groupby(["case", "scheme", "output"], sort=False):
         g = g.sort_values("l0", ascending=False).reset_index(drop=True)
         for a, b in zip(g.index[:-1], g.index[1:]):
             coarse, fine = g.loc[a], g.loc[b]
             if coarse.members < 2 or fine.members < 2:
                 continue
-            m0 = runs[(runs.case == name) & (runs.member == 0)]
+            m0 = runs[(runs.case == name) & (runs.member == 0) & (runs.scheme == scheme)]
             v0c = m0[np.isclose(m0.l0, coarse.l0)][k]
             v0f = m0[np.isclose(m0.l0, fine.l0)][k]
             single = float(v0f.iloc[0] - v0c.iloc[0]) if len(v0c) and len(v0f) else np.nan
             se = float(np.hypot(coarse["std"] / np.sqrt(coarse.members), fine["std"] / np.sqrt(fine.members)))
             scale = fine["mean"]
-            rows.append(dict(case=name, output=k, l0_coarse=coarse.l0, l0_fine=fine.l0,
+            rows.append(dict(case=name, scheme=scheme, output=k, l0_coarse=coarse.l0, l0_fine=fine.l0,
                              change_of_mean=_relative(k, fine["mean"] - coarse["mean"], scale),
                              standard_error=_relative(k, se, scale),
                              single_run_change=_relative(k, single, scale),
@@ -130,20 +149,41 @@ def changes(sc: pd.DataFrame, runs: pd.DataFrame) -> pd.DataFrame:
     return pd.DataFrame(rows)
 
 
+def mean_richardson(sc: pd.DataFrame) -> pd.DataFrame:
+    """Richardson estimate (benchmarks/reservoir_convergence.richardson) from the members' means of
+    each case, scheme and output with three l0 of at least two members each: the extrapolated
+    value, the order and the error of the mean at each l0 (capture rates absolute, loads relative),
+    with the mean's standard error beside it."""
+    rows = []
+    for (name, scheme, k), g in sc[sc.members > 1].groupby(["case", "scheme", "output"], sort=False):
+        if k not in RULE or len(g) < 3:  # with two the order is assumed, which the means cannot check
+            continue
+        g = g.sort_values("l0")  # finest first, as richardson expects
+        l0s, means = g["l0"].to_numpy(), g["mean"].to_numpy(float)
+        use = slice(0, min(3, len(g)))
+        ext, p, note = conv.richardson(l0s[use], means[use])
+        for l0, mu, sd, n in zip(l0s, means, g["std"], g["members"]):
+            scale = abs(ext) if k in RELATIVE and ext else 1.0
+            rows.append(dict(case=name, scheme=scheme, output=k, l0=l0, members=n, mean=mu, extrapolated=ext,
+                             order=p, note=note, error_of_mean=abs(mu - ext) / scale,
+                             standard_error=sd / np.sqrt(n) / scale, rule=RULE[k]))
+    return pd.DataFrame(rows)
+
+
 def summary(sc: pd.DataFrame) -> pd.DataFrame:
     """Per l0 and output: the median and largest scatter over the cases (relative for loads), and on
     how many cases it exceeds the rule."""
     rows = []
-    for (l0, k), g in sc.groupby(["l0", "output"], sort=False):
+    for (scheme, l0, k), g in sc.groupby(["scheme", "l0", "output"], sort=False):
         g = g[g.members > 1]
         if g.empty:
             continue
         s = np.array([_relative(k, sd, mu) for sd, mu in zip(g["std"], g["mean"])])
         tol = RULE.get(k.replace("sustained", "peak"), np.nan)
-        rows.append(dict(l0=l0, output=k, cases=len(g), members=int(g.members.min()),
+        rows.append(dict(scheme=scheme, l0=l0, output=k, cases=len(g), members=int(g.members.min()),
                          median_scatter=float(np.median(s)), largest_scatter=float(s.max()),
                          rule=tol, cases_scatter_above_rule=int((s > tol).sum()) if np.isfinite(tol) else np.nan))
-    return pd.DataFrame(rows).sort_values(["output", "l0"], ascending=[True, False])
+    return pd.DataFrame(rows).sort_values(["scheme", "output", "l0"], ascending=[True, True, False])
 
 
 def write_table(sc: pd.DataFrame) -> None:
@@ -153,6 +193,7 @@ def write_table(sc: pd.DataFrame) -> None:
              "# deviation over runs whose largest time step differs by 0.1 % (benchmarks/reservoir_run_scatter.py;",
              "# capture rates absolute, loads relative to the mean). largest / median: over the cases.",
              "# Generated by that script; do not edit by hand.", "l0:"]
+    sc = sc[sc.scheme == "standard"]  # the case files quote the default numerics' scatter
     for l0 in sorted(sc["l0"].unique(), reverse=True):
         g = sc[np.isclose(sc.l0, l0) & (sc.members >= MIN_MEMBERS)]
         if g.empty:
@@ -163,6 +204,10 @@ def write_table(sc: pd.DataFrame) -> None:
             s = np.array([_relative(k, sd, mu) for sd, mu in zip(e["std"], e["mean"])])
             lines += [f"    {k}: {float(s.max()):.4g}", f"    {k}_median: {float(np.median(s)):.4g}"]
     TABLE.write_text("\n".join(lines) + "\n")
+
+
+def _markdown(table: pd.DataFrame, empty: str) -> str:
+    return table.to_markdown(index=False, floatfmt=".4g") if not table.empty else empty + "."
 
 
 def report(runs: pd.DataFrame) -> None:
@@ -181,6 +226,10 @@ def report(runs: pd.DataFrame) -> None:
             "single_run_change: the same for member 0 alone (what the convergence study sees); "
             "scatter_fine / scatter_coarse: the standard deviation at each l0.", "",
             ch.to_markdown(index=False, floatfmt=".4g"), "",
+            "## Richardson estimate from the members' means", "",
+            "Cases with three l0. As benchmarks/reservoir_convergence.py (three finest l0), but from the mean "
+            "of each l0's members instead of one run; standard_error: of that mean (same units as the error).", "",
+            _markdown(mean_richardson(sc), "no case has three l0 with members yet"), "",
             "## Per case and l0", "", sc.to_markdown(index=False, floatfmt=".4g"), ""]
     (OUT / "reservoir_run_scatter.md").write_text("\n".join(text))
     sc.to_csv(OUT / "reservoir_run_scatter.csv", index=False)
@@ -193,6 +242,9 @@ def main(argv=None) -> None:
     ap.add_argument("--l0", default="0.04,0.02", help="comma-separated l0 values in m (default 0.04,0.02)")
     ap.add_argument("--members", type=int, default=4, help="runs per case and l0 (default 4)")
     ap.add_argument("--workers", type=int, default=2, help="runs at a time, one thread each (default 2)")
+    ap.add_argument("--scheme", choices=sorted(SCHEMES), default="standard",
+                    help="numerics: standard (the defaults) or still_water (pressure_scheme still_water, "
+                         "density_relaxation 0.001)")
     ap.add_argument("--analyse-only", action="store_true")
     a = ap.parse_args(argv)
     known = conv.case_list()
@@ -203,10 +255,10 @@ def main(argv=None) -> None:
     if a.members < 1 or a.workers < 1:
         sys.exit("--members and --workers must be at least 1")
     OUT.mkdir(exist_ok=True)
-    runs = pd.read_csv(RUNS) if RUNS.exists() else pd.DataFrame()
+    runs = _read_runs()
     if not a.analyse_only:
-        todo = [(name, float(l0), k) for l0 in a.l0.split(",") for name in pick for k in range(a.members)
-                if not _done(runs, name, float(l0), k)]
+        todo = [(name, float(l0), k, a.scheme) for l0 in a.l0.split(",") for name in pick for k in range(a.members)
+                if not _done(runs, name, float(l0), k, a.scheme)]
         with ProcessPoolExecutor(a.workers, mp_context=mp.get_context("spawn")) as pool:
             futures = {pool.submit(run_member, *job): job for job in todo}
             for f in as_completed(futures):
