@@ -2,10 +2,13 @@
 
 A debris front plunging into water is a chaotic flow: a perturbation far below the discretisation
 error grows until single particles (the overflow counts, the load peaks, the splash) differ. This
-script runs each case of benchmarks/reservoir_convergence.py several times at the same l0 with the
-largest time step changed by 0.1 % per member (dt = 2.5e-4 s x (1 - 0.001 k), k = 0 .. members-1).
-A 0.1 % change of dt moves the O(dt) time-stepping error by 0.1 % of itself, so what separates the
-members is the growth of that perturbation, not the discretisation.
+script runs each case of benchmarks/reservoir_convergence.py several times at the same l0 with the time
+step shortened by 0.1 % per member: both of its bounds, the largest step dt = 2.5e-4 s and the
+Courant number 0.1, times (1 - 0.001 k), k = 0 .. members-1 (member 0 is the convergence study's
+run). At l0 = 0.01 m the Courant bound (0.1 l0 / 4.01 m/s = 2.49e-4 s) is below dt from the start,
+so scaling dt alone would leave the runs identical. A 0.1 % shorter step moves the O(dt)
+time-stepping error by 0.1 % of itself, so what separates the members is the growth of that
+perturbation, not the discretisation.
 
 Per case, l0 and output (capture rates, peak loads, splash, and the sustained loads: the largest
 moving mean of the load series over 0.25 s, against the peak of single 0.05 s intervals that the case
@@ -48,6 +51,7 @@ OUT = conv.OUT
 RUNS = OUT / "reservoir_run_scatter_runs.csv"
 DT = 2.5e-4  # the convergence study's largest time step (s)
 DT_STEP = 0.001  # relative change of dt from one member to the next
+COURANT = 0.1  # the scene default of numerics.courant, scaled with dt (see run_member)
 OUTPUTS = ("capture_rate", "capture_rate_debris", "peak_horizontal_load", "peak_vertical_load",
            "sustained_horizontal_load", "sustained_vertical_load", "max_height_above_flow")
 RELATIVE = {"peak_horizontal_load", "peak_vertical_load", "sustained_horizontal_load", "sustained_vertical_load"}
@@ -76,8 +80,10 @@ SCHEMES = {"standard": {},  # the default numerics
 def run_member(name: str, l0: float, member: int, scheme: str = "standard") -> dict:
     tau, eta, h = conv.case_list()[name]
     factor = 1.0 - DT_STEP * member
-    row, ds = conv.run_one(name, tau, eta, h, l0, dt=DT * factor, with_dataset=True, numerics=SCHEMES[scheme])
-    row.update(member=member, dt=DT * factor, scheme=scheme,
+    # both bounds of the step scale, so every step is shorter by the factor, whichever bound holds
+    numerics = {**SCHEMES[scheme], "courant": COURANT * factor}
+    row, ds = conv.run_one(name, tau, eta, h, l0, dt=DT * factor, with_dataset=True, numerics=numerics)
+    row.update(member=member, dt=DT * factor, courant=COURANT * factor, scheme=scheme,
                sustained_horizontal_load=sustained_peak(ds, "horizontal_load"),
                sustained_vertical_load=sustained_peak(ds, "vertical_load"))
     return row
@@ -215,11 +221,14 @@ def report(runs: pd.DataFrame) -> None:
     ch = changes(sc, runs)
     sm = summary(sc)
     text = ["# Reservoir: run-to-run scatter of the case outputs (benchmarks/reservoir_run_scatter.py)", "",
-            f"Members: the convergence study's case with the largest time step {DT:g} s x (1 - {DT_STEP:g} k), "
-            "k = 0 .. members-1 (member 0 is the study's run). Scatter: standard deviation over the members "
+            f"Members: the convergence study's case with the largest time step {DT:g} s and the Courant number "
+            f"{COURANT:g} both times (1 - {DT_STEP:g} k), k = 0 .. members-1 (member 0 is the study's run). Scatter: standard deviation over the members "
             "(ddof 1); capture rates absolute, loads relative to the mean, splash "
             "(max_height_above_flow) in m. Rule of the default l0: capture rates 0.01, loads 0.05. "
-            "1 thread per run, two runs at a time on the shared 2-core machine.", "",
+            "1 thread per run, two runs at a time on the shared 2-core machine. The rows at l0 = 0.04 and "
+            "0.02 m were run (2026-12-21) with dt alone scaled: the Courant bound never holds there (0.1 l0 / "
+            "4.01 m/s is 2 and 4 times dt, and every step count is that of dt), and the row (3 Pa, 0.01 Pa s, "
+            "0.04 m, k = 1) rerun with both scaled gave the same outputs bit for bit.", "",
             "## Scatter per l0 (over the cases)", "", sm.to_markdown(index=False, floatfmt=".4g"), "",
             "## Change with l0 against the scatter", "",
             "change_of_mean: mean at l0_fine minus mean at l0_coarse; standard_error: of that change; "
