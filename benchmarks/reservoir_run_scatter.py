@@ -272,10 +272,10 @@ def main(argv=None) -> None:
             futures = {pool.submit(run_member, *job): job for job in todo}
             for f in as_completed(futures):
                 row = f.result()
+                runs = _append(row)  # on disk before it is reported, so a stopped batch loses no run
                 print(f"{time.strftime('%H:%M:%S')} done {futures[f]}: C_cap {row['capture_rate']:.4f} "
                       f"C_cap^df {row['capture_rate_debris']:.4f} load {row['peak_horizontal_load']:.1f} N/m "
                       f"({row['wall_time_s']:.0f} s)", flush=True)
-                runs = _append(row)
     if not runs.empty:
         report(runs)
 

@@ -26,13 +26,13 @@ l0:
     peak_vertical_load: 0.1025
     peak_vertical_load_median: 0.05073
   0.01:
-    cases: 3
+    cases: 7
     members: 3
     capture_rate: 0.009483
-    capture_rate_median: 0.004978
+    capture_rate_median: 0.003756
     capture_rate_debris: 0.005508
-    capture_rate_debris_median: 0
-    peak_horizontal_load: 0.03513
+    capture_rate_debris_median: 0.0001925
+    peak_horizontal_load: 0.0627
     peak_horizontal_load_median: 0.02636
-    peak_vertical_load: 0.03515
-    peak_vertical_load_median: 0.02578
+    peak_vertical_load: 0.06266
+    peak_vertical_load_median: 0.02653
