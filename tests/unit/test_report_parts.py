@@ -131,3 +131,11 @@ def test_reservoir_note_states_the_recorded_run_scatter_per_l0():
     scatter = note.split("Run-to-run scatter")[1]
     assert "at l0 = 0.04 m: C_cap ±0.035, peak H load ±14 %" in scatter  # the largest of the two files
     assert "at l0 = 0.02 m: not measured" in scatter
+    # an error estimate within the rule does not make the values converged while a single run
+    # scatters by more than the rule
+    small = {"l0": 0.01, "capture_rate_discretisation_error": 0.004, "peak_horizontal_load_discretisation_error": 0.03}
+    assert "; within the resolution rule" in discretisation_note([xr.Dataset(attrs=small)])
+    noisy = xr.Dataset(attrs={**small, "peak_horizontal_load_run_scatter": 0.0627})
+    assert "unconverged" in discretisation_note([noisy])
+    quiet = xr.Dataset(attrs={**small, "capture_rate_run_scatter": 0.0095, "peak_horizontal_load_run_scatter": 0.03})
+    assert "; within the resolution rule" in discretisation_note([quiet])

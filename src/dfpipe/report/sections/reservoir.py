@@ -81,12 +81,15 @@ def discretisation_note(datasets) -> str:
                 found.append(_error_text(label, e, relative))
             s = _largest_attr(attrs, f"{name}_run_scatter")
             if s is not None:
+                # a single run scattering by more than the rule cannot show it met, whatever its error estimate
+                converged &= s <= (RULE_LOAD if relative else RULE_RATE)
                 spread.append(_error_text(label, s, relative))
         converged &= bool(found)
         parts.append(f"at {where}: " + (", ".join(found) if found else "not estimated"))
         scatter.append(f"at {where}: " + (", ".join(spread) if spread else "not measured"))
     verdict = ("within the resolution rule (capture rates 0.01, loads 5 %)" if converged else
-               "unconverged: not within the resolution rule (capture rates 0.01, loads 5 %) or not estimated")
+               "unconverged: the discretisation error or the run-to-run scatter below is not within the "
+               "resolution rule (capture rates 0.01, loads 5 %), or the error is not estimated")
     return ("Discretisation error of the case values (resolution study, recorded in the case files): "
             + "; ".join(parts) + f"; {verdict}. Run-to-run scatter of a single case (one standard deviation "
             "over runs whose time step differs by 0.1 %: the flow is chaotic, so a single run's capture rate "
