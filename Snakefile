@@ -37,3 +37,7 @@ rule all:
     default_target: True
     input:
         all_targets(),
+
+
+# Every output, whatever the scene and study names, stays under results/ (logs under logs/).
+_one_line(check_outputs_inside, all_targets() + [f"logs/{s}/x.log" for s in SCENES] + [f"results/{s}/benchmarks/x.tsv" for s in SCENES])

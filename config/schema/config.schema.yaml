@@ -14,19 +14,22 @@ properties:
   scenes:
     type: array
     minItems: 1
-    items: {type: string, pattern: "^[A-Za-z0-9_.-]+$"}
-    description: Scene names; each is the file <scene_dir>/<name>.yaml
+    items: {type: string, pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$"}
+    description: >-
+      Scene names; each is the file <scene_dir>/<name>.yaml and the folder results/<name>/ (letters,
+      digits, '_', '.', '-', not starting with '.': no '..' and no path separator)
   scene_dir:
     type: string
     default: config/scenes
     description: Folder holding the scene files
   numba_cache_dir:
     type: string
-    pattern: '^[^"`\\]+$'
+    minLength: 1
     description: >-
       Folder of the compiled numba kernels (path; no default: NUMBA_CACHE_DIR from the environment,
-      else ~/.cache/dfpipe/numba). Exported as NUMBA_CACHE_DIR to every job, in double quotes, so
-      $USER or $TMPDIR expand on the node running it; relative to the working directory. A shared
+      else ~/.cache/dfpipe/numba). Exported as NUMBA_CACHE_DIR to every job, quoted for the shell;
+      dfpipe expands $USER, $TMPDIR and ~ in it on the node running the job (no shell
+      evaluates it); relative to the working directory. A shared
       folder is compiled once for all nodes of one CPU type, a node-local one once per node
       (docs/performance.md)
   rheology:

@@ -97,8 +97,8 @@ def cache_root() -> Path:
     if _root_override:
         return Path(_root_override[-1]).expanduser()
     env = os.environ.get("NUMBA_CACHE_DIR")
-    if env:
-        return Path(env).expanduser()
+    if env:  # $USER, $TMPDIR, ~: expanded here, not by a shell (the workflow exports it quoted)
+        return Path(os.path.expandvars(env)).expanduser()
     xdg = os.environ.get("XDG_CACHE_HOME") or os.path.join(os.path.expanduser("~"), ".cache")
     return Path(xdg) / "dfpipe" / "numba"
 

@@ -233,15 +233,11 @@ def validate(instance: dict, schema_name: str, file: str | os.PathLike) -> dict:
 
 
 def read_yaml(path: str | os.PathLike) -> Any:
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("file not found", file=str(p))
-    try:
-        with open(p, encoding="utf-8") as fh:
-            data = yaml.load(fh, Loader=YAML_LOADER)
-    except yaml.YAMLError as exc:
-        raise InputError(f"not valid YAML ({exc})", file=str(p)) from exc
-    return data
+    """A YAML file read by the project's one strict reader (:mod:`dfpipe.io.yaml_input`): UTF-8, no
+    duplicate or non-string keys, bounded aliases and size; every error names the file."""
+    from dfpipe.io.yaml_input import load
+
+    return load(path)
 
 
 def load_scene(path: str | os.PathLike) -> dict:

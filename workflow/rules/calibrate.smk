@@ -62,7 +62,7 @@ rule calibrate_point:
         blocks=scene_blocks_file("runout"),
         scan=params_file("calibrate_scan", lambda scene: _calibrate_scan_digest(CALIBRATIONS[scene][1])),
     output:
-        "results/{scene}/calibrate/scan/{point}.yaml",
+        kept_on_failure("results/{scene}/calibrate/scan/{point}.yaml"),
     log:
         "logs/{scene}/calibrate/{point}.log",
     benchmark:
@@ -74,8 +74,9 @@ rule calibrate_point:
         scan=calibration_digest("scan"),
         index=lambda wildcards: int(wildcards.point[1:]),
     shell:
-        "{params.py} -m dfpipe calibrate {input.calibration} --scene {input.scene} --terrain {input.terrain}"
-        " --scan-point {params.index} -o {output} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe calibrate {input.calibration:q} --scene {input.scene:q}"
+        " --terrain {input.terrain:q} --scan-point {params.index:q} -o {output:q} --threads {threads:q}"
+        " > {log:q} 2>&1"
 
 
 rule calibrate:
@@ -90,8 +91,8 @@ rule calibrate:
         calibration_digest=params_file("calibrate_all", lambda scene: _calibrate_digest(CALIBRATIONS[scene][1])),
         points=calibrate_point_files,
     output:
-        result="results/{scene}/calibrate/result.yaml",
-        table="results/{scene}/calibrate/evaluations.csv",
+        result=kept_on_failure("results/{scene}/calibrate/result.yaml"),
+        table=kept_on_failure("results/{scene}/calibrate/evaluations.csv"),
     log:
         "logs/{scene}/calibrate.log",
     benchmark:
@@ -102,8 +103,9 @@ rule calibrate:
         blocks=scene_blocks("runout"),
         calibration=calibration_digest("all"),
     shell:
-        "{params.py} -m dfpipe calibrate {input.calibration} --scene {input.scene} --terrain {input.terrain}"
-        " --scan-results {input.points} -o {output.result} --table {output.table} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe calibrate {input.calibration:q} --scene {input.scene:q}"
+        " --terrain {input.terrain:q} --scan-results {input.points:q} -o {output.result:q}"
+        " --table {output.table:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def calibrate_targets():

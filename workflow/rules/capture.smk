@@ -28,7 +28,8 @@ def _capture_config_files():
 
 
 def _capture_config_args(wildcards):
-    return " ".join(f"--config {f}" for f in _capture_config_files())
+    """--config FILE for each study config, as a list of words (quoted by the command's :q)."""
+    return [w for f in _capture_config_files() for w in ("--config", f)]
 
 
 def capture_case_files(wildcards):
@@ -46,12 +47,13 @@ if CAPTURE:
         input:
             cases=capture_case_files,
         output:
-            surfaces=report(CAPTURE_DIR + "/surfaces.json", caption="../report/capture_surfaces.rst",
-                            category="Capture rates"),
-            parity=report(CAPTURE_PLOTS + "/surface_overflow_volume.png",
-                          caption="../report/capture_surface_plots.rst", category="Capture rates"),
-            parity_debris=report(CAPTURE_PLOTS + "/surface_overflow_volume_debris.png",
-                                 caption="../report/capture_surface_plots.rst", category="Capture rates"),
+            surfaces=kept_on_failure(report(CAPTURE_DIR + "/surfaces.json", caption="../report/capture_surfaces.rst",
+                                            category="Capture rates")),
+            parity=kept_on_failure(report(CAPTURE_PLOTS + "/surface_overflow_volume.png",
+                                          caption="../report/capture_surface_plots.rst", category="Capture rates")),
+            parity_debris=kept_on_failure(report(CAPTURE_PLOTS + "/surface_overflow_volume_debris.png",
+                                                 caption="../report/capture_surface_plots.rst",
+                                                 category="Capture rates")),
         log:
             f"logs/{STUDY}/{{scene}}/surrogate_fit.log",
         benchmark:
@@ -63,21 +65,22 @@ if CAPTURE:
             block=json.dumps(CAPTURE, sort_keys=True),  # a changed capture block reruns the fit
             plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
         shell:
-            "{params.py} -m dfpipe surrogate fit {input.cases} {params.config} -o {output.surfaces}"
-            " --plots {params.plots} > {log} 2>&1"
+            "{params.py:q} -m dfpipe surrogate fit {input.cases:q} {params.config:q} -o {output.surfaces:q}"
+            " --plots {params.plots:q} > {log:q} 2>&1"
 
     rule capture:
         input:
             unpack(capture_parameters),
             surfaces=CAPTURE_DIR + "/surfaces.json",
         output:
-            capture=report(CAPTURE_DIR + "/capture.nc", caption="../report/capture.rst", category="Capture rates"),
-            summary=report(CAPTURE_DIR + "/capture.yaml", caption="../report/capture_summary.rst",
-                           category="Capture rates"),
-            plot=report(CAPTURE_PLOTS + "/capture_rate.png", caption="../report/capture_plots.rst",
-                        category="Capture rates"),
-            plot_debris=report(CAPTURE_PLOTS + "/capture_rate_debris.png", caption="../report/capture_plots.rst",
-                               category="Capture rates"),
+            capture=kept_on_failure(report(CAPTURE_DIR + "/capture.nc", caption="../report/capture.rst",
+                                           category="Capture rates")),
+            summary=kept_on_failure(report(CAPTURE_DIR + "/capture.yaml", caption="../report/capture_summary.rst",
+                                           category="Capture rates")),
+            plot=kept_on_failure(report(CAPTURE_PLOTS + "/capture_rate.png", caption="../report/capture_plots.rst",
+                                        category="Capture rates")),
+            plot_debris=kept_on_failure(report(CAPTURE_PLOTS + "/capture_rate_debris.png",
+                                               caption="../report/capture_plots.rst", category="Capture rates")),
         log:
             f"logs/{STUDY}/{{scene}}/capture.log",
         benchmark:
@@ -87,11 +90,11 @@ if CAPTURE:
             py=PY,
             config=_capture_config_args,
             block=json.dumps(CAPTURE, sort_keys=True),
-            parameters=lambda wildcards, input: f"--parameters {input.parameters}" if "parameters" in input.keys() else "",
+            parameters=lambda wildcards, input: ["--parameters", input.parameters] if "parameters" in input.keys() else [],
             plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
         shell:
-            "{params.py} -m dfpipe surrogate capture {input.surfaces} {params.parameters} {params.config}"
-            " -o {output.capture} --summary {output.summary} --plots {params.plots} > {log} 2>&1"
+            "{params.py:q} -m dfpipe surrogate capture {input.surfaces:q} {params.parameters:q} {params.config:q}"
+            " -o {output.capture:q} --summary {output.summary:q} --plots {params.plots:q} > {log:q} 2>&1"
 
 
 def capture_targets():

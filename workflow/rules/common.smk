@@ -3,17 +3,36 @@
 import sys
 from pathlib import Path
 
-from snakemake.utils import validate
+from snakemake.exceptions import WorkflowError
 
 from dfpipe.bookkeeping import block_digest, scene_input_files, study_slug
-from dfpipe.scene import load_scene, schema_dir
+from dfpipe.errors import InputError
+from dfpipe.scene import load_scene
+from dfpipe.scene import validate as _validate_config
+from dfpipe.workflow_guard import check_outputs_inside, check_scene_names, load_study_configs
 
-validate(config, str(schema_dir() / "config.schema.yaml"))
+# Every study config read again by the project's strict reader before anything walks Snakemake's copy
+# (an alias bomb, a duplicate or non-string key, a non-UTF-8 byte: one message naming the file), then
+# validated by the schema the CLI uses; the defaults it fills in are the config from here on.
+def _one_line(check, *args):
+    """Run a check; its InputError becomes a WorkflowError: Snakemake prints one message, no stack."""
+    try:
+        return check(*args)
+    except InputError as exc:
+        raise WorkflowError(str(exc)) from None
+
+
+_one_line(load_study_configs, workflow.configfiles)
+_validated_config = _one_line(_validate_config, dict(config), "config.schema.yaml",
+                              str(workflow.configfiles[-1]) if workflow.configfiles else "config")
+config.clear()
+config.update(_validated_config)
+_one_line(check_scene_names, config["scenes"])
 
 PY = sys.executable  # the interpreter running Snakemake, not a bare `python`
 SCENE_DIR = Path(config.get("scene_dir", "config/scenes"))
 SCENE_FILES = {name: str(SCENE_DIR / f"{name}.yaml") for name in config["scenes"]}
-SCENES = {name: load_scene(path) for name, path in SCENE_FILES.items()}
+SCENES = {name: _one_line(load_scene, path) for name, path in SCENE_FILES.items()}
 # Study-level outputs (rheology, capture, report) of one study config never overwrite another's.
 STUDY = study_slug(config)
 STUDY_DIR = f"results/{STUDY}"
@@ -21,6 +40,13 @@ STUDY_DIR = f"results/{STUDY}"
 
 wildcard_constraints:
     scene="|".join(SCENES) if SCENES else "NONE",
+
+
+def kept_on_failure(output):
+    """An output Snakemake keeps through a failed rerun: flagged update(), it is not deleted before
+    the job runs, it is backed up, and restored when the job fails (the job itself replaces it only
+    on success: dfpipe.io.atomic.publish_set). docs/interfaces.md, "Failed reruns"."""
+    return update(output)
 
 
 def scene_file(wildcards):

@@ -4,14 +4,16 @@
 # NUMBA_CACHE_DIR from the environment, or the study config's numba_cache_dir, exported to
 # every job (docs/performance.md: shared or node-local folders on a cluster).
 import importlib.metadata as _metadata
+import shlex as _shlex
 from pathlib import Path as _Path
 
 import dfpipe as _dfpipe
 
 NUMBA_CACHE_DIR = config.get("numba_cache_dir")
 if NUMBA_CACHE_DIR:
-    # double quotes: the shell expands $USER, $TMPDIR ... on the node that runs the job
-    shell.prefix(f'set -euo pipefail; export NUMBA_CACHE_DIR="{NUMBA_CACHE_DIR}"; ')
+    # Quoted for the shell, so nothing in it runs there ($(...) stays text); dfpipe expands $USER,
+    # $TMPDIR, ~ ... itself on the node that runs the job (dfpipe.dispatch.cache_root).
+    shell.prefix(f"set -euo pipefail; export NUMBA_CACHE_DIR={_shlex.quote(NUMBA_CACHE_DIR)}; ")
 
 KERNEL_SOLVERS = ("runout", "reservoir", "rheology")
 _PKG = _Path(_dfpipe.__file__).parent
@@ -38,7 +40,7 @@ rule compile_kernels:
     input:
         code=kernel_sources,
     output:
-        "results/kernels/{solver}.yaml",
+        kept_on_failure("results/kernels/{solver}.yaml"),
     log:
         "logs/compile_kernels_{solver}.log",
     wildcard_constraints:
@@ -48,4 +50,5 @@ rule compile_kernels:
         py=PY,
         versions=_kernel_versions(),
     shell:
-        "{params.py} -m dfpipe compile --solver {wildcards.solver} --marker {output} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe compile --solver {wildcards.solver:q} --marker {output:q} --threads {threads:q}"
+        " > {log:q} 2>&1"

@@ -37,7 +37,8 @@ def ensemble_samples(wildcards):
 
 
 def ensemble_samples_arg(wildcards, input):
-    return f"--parameters {input.parameters}" if "parameters" in input.keys() else ""
+    """The --parameters option as a list of words (each quoted by the shell command's :q)."""
+    return ["--parameters", input.parameters] if "parameters" in input.keys() else []
 
 
 def ensemble_table_digest(wildcards):
@@ -59,7 +60,7 @@ rule ensemble_table:
         unpack(ensemble_samples),
         scene=ancient_scene_file,
     output:
-        "results/{scene}/ensemble/members.csv",
+        kept_on_failure("results/{scene}/ensemble/members.csv"),
     log:
         "logs/{scene}/ensemble_table.log",
     threads: 1
@@ -69,7 +70,7 @@ rule ensemble_table:
         blocks=scene_blocks("ensemble"),
         members=ensemble_table_digest,
     shell:
-        "{params.py} -m dfpipe ensemble sample {input.scene} {params.samples} -o {output} > {log} 2>&1"
+        "{params.py:q} -m dfpipe ensemble sample {input.scene:q} {params.samples:q} -o {output:q} > {log:q} 2>&1"
 
 
 rule ensemble_member:
@@ -82,8 +83,9 @@ rule ensemble_member:
         table=ancient("results/{scene}/ensemble/members.csv"),
         kernels=kernels_compiled("runout"),
     output:
-        member="results/{scene}/ensemble/members/{member}.nc",
-        peaks=[f"results/{{scene}}/ensemble/peakFiles/{{scene}}_{{member}}_{t}.tif" for t in ("ppr", "pft", "pfv")],
+        member=kept_on_failure("results/{scene}/ensemble/members/{member}.nc"),
+        peaks=[kept_on_failure(f"results/{{scene}}/ensemble/peakFiles/{{scene}}_{{member}}_{t}.tif")
+               for t in ("ppr", "pft", "pfv")],
     log:
         "logs/{scene}/ensemble/{member}.log",
     benchmark:
@@ -94,8 +96,9 @@ rule ensemble_member:
         signature=lambda wildcards: ENSEMBLE_MEMBERS[wildcards.scene][wildcards.member],
         peaks="results/{scene}/ensemble/peakFiles",
     shell:
-        "{params.py} -m dfpipe ensemble member {input.scene} --terrain {input.terrain} --member {wildcards.member}"
-        " --table {input.table} -o {output.member} --peak-files {params.peaks} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe ensemble member {input.scene:q} --terrain {input.terrain:q}"
+        " --member {wildcards.member:q} --table {input.table:q} -o {output.member:q}"
+        " --peak-files {params.peaks:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 rule ensemble_aggregate:
@@ -104,9 +107,9 @@ rule ensemble_aggregate:
         table="results/{scene}/ensemble/members.csv",
         members=ensemble_member_files,
     output:
-        ensemble="results/{scene}/ensemble/ensemble.nc",
-        runs="results/{scene}/ensemble/member_runs.csv",
-        maps=directory("results/{scene}/ensemble/maps"),
+        ensemble=kept_on_failure("results/{scene}/ensemble/ensemble.nc"),
+        runs=kept_on_failure("results/{scene}/ensemble/member_runs.csv"),
+        maps=kept_on_failure(directory("results/{scene}/ensemble/maps")),
     log:
         "logs/{scene}/ensemble_aggregate.log",
     benchmark:
@@ -116,8 +119,8 @@ rule ensemble_aggregate:
         py=PY,
         blocks=scene_blocks("ensemble"),
     shell:
-        "{params.py} -m dfpipe ensemble aggregate {input.scene} {input.members} -o {output.ensemble}"
-        " --maps {output.maps} --table {output.runs} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe ensemble aggregate {input.scene:q} {input.members:q} -o {output.ensemble:q}"
+        " --maps {output.maps:q} --table {output.runs:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def ensemble_targets():

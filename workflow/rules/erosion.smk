@@ -5,8 +5,8 @@ rule erosion_budget:
         terrain="results/{scene}/terrain.nc",
         runout="results/{scene}/runout.nc",
     output:
-        budget="results/{scene}/bed_budget.csv",
-        bed="results/{scene}/maps/bed_elevation_final.tif",
+        budget=kept_on_failure("results/{scene}/bed_budget.csv"),
+        bed=kept_on_failure("results/{scene}/maps/bed_elevation_final.tif"),
     log:
         "logs/{scene}/erosion_budget.log",
     benchmark:
@@ -16,8 +16,8 @@ rule erosion_budget:
         py=PY,
         blocks=scene_blocks("erosion"),
     shell:
-        "{params.py} -m dfpipe erosion {input.scene} --terrain {input.terrain} --runout {input.runout}"
-        " -o {output.budget} --bed-map {output.bed} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe erosion {input.scene:q} --terrain {input.terrain:q} --runout {input.runout:q}"
+        " -o {output.budget:q} --bed-map {output.bed:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def erosion_targets():

@@ -27,17 +27,17 @@ rule report:
     input:
         report_inputs,
     output:
-        html=report(REPORT_HTML, caption="../report/report.rst", category="Study report"),
-        figures=directory(REPORT_FIGURES),
+        html=kept_on_failure(report(REPORT_HTML, caption="../report/report.rst", category="Study report")),
+        figures=kept_on_failure(directory(REPORT_FIGURES)),
     log:
         f"logs/{STUDY}/report.log",
     threads: 1
     params:
         py=PY,
-        config=lambda wildcards: " ".join(f"--config {f}" for f in _study_config_files()),
+        config=lambda wildcards: [w for f in _study_config_files() for w in ("--config", f)],
     shell:
-        "{params.py} -m dfpipe report {params.config} --results results -o {output.html}"
-        " --figures {output.figures} > {log} 2>&1"
+        "{params.py:q} -m dfpipe report {params.config:q} --results results -o {output.html:q}"
+        " --figures {output.figures:q} > {log:q} 2>&1"
 
 
 def report_targets():

@@ -20,7 +20,8 @@ def reservoir_case_inputs(wildcards):
 
 
 def reservoir_inflow_arg(wildcards, input):
-    return f"--inflow {input.inflow}" if "inflow" in input.keys() else ""
+    """The --inflow option as a list of words (each quoted by the shell command's :q)."""
+    return ["--inflow", input.inflow] if "inflow" in input.keys() else []
 
 
 rule reservoir_case:
@@ -29,8 +30,8 @@ rule reservoir_case:
         kernels=kernels_compiled("reservoir"),
         blocks=scene_blocks_file("reservoir"),
     output:
-        nc="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.nc",
-        png="results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.png",
+        nc=kept_on_failure("results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.nc"),
+        png=kept_on_failure("results/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.png"),
     log:
         "logs/{scene}/reservoir/tauB{tau}_etaB{eta}_theta{theta}_h{h}.log",
     benchmark:
@@ -41,9 +42,9 @@ rule reservoir_case:
         blocks=scene_blocks("reservoir"),
         inflow=reservoir_inflow_arg,
     shell:
-        "{params.py} -m dfpipe reservoir {input.scene} --tau-B {wildcards.tau} --eta-B {wildcards.eta}"
-        " --slope-deg {wildcards.theta} --water-level {wildcards.h} {params.inflow}"
-        " -o {output.nc} --png {output.png} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe reservoir {input.scene:q} --tau-B {wildcards.tau:q} --eta-B {wildcards.eta:q}"
+        " --slope-deg {wildcards.theta:q} --water-level {wildcards.h:q} {params.inflow:q}"
+        " -o {output.nc:q} --png {output.png:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def reservoir_targets():

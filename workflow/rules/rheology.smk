@@ -19,12 +19,12 @@ def _rheology_plots():
     if not (RHEOLOGY and RHEOLOGY["plots"]):
         return {}
     return {
-        "flow_curves": report(f"{RHEOLOGY_DIR}/flow_curves.png", caption="../report/rheology_flow_curves.rst",
-                              category="Rheology"),
-        "apparent_viscosity": report(f"{RHEOLOGY_DIR}/apparent_viscosity.png",
-                                     caption="../report/rheology_apparent_viscosity.rst", category="Rheology"),
-        "laws_plot": report(f"{RHEOLOGY_DIR}/yield_stress_vs_cv.png", caption="../report/rheology_laws.rst",
-                            category="Rheology"),
+        "flow_curves": kept_on_failure(report(f"{RHEOLOGY_DIR}/flow_curves.png", caption="../report/rheology_flow_curves.rst",
+                                                       category="Rheology")),
+        "apparent_viscosity": kept_on_failure(report(f"{RHEOLOGY_DIR}/apparent_viscosity.png",
+                                     caption="../report/rheology_apparent_viscosity.rst", category="Rheology")),
+        "laws_plot": kept_on_failure(report(f"{RHEOLOGY_DIR}/yield_stress_vs_cv.png",
+                                            caption="../report/rheology_laws.rst", category="Rheology")),
     }
 
 
@@ -39,12 +39,13 @@ if RHEOLOGY:
             block=params_file("rheology_block", lambda study: json.dumps(RHEOLOGY, sort_keys=True),
                               owner=lambda wildcards: STUDY),
         output:
-            fits=report(f"{RHEOLOGY_DIR}/fits.csv", caption="../report/rheology_fits.rst", category="Rheology"),
-            steps=f"{RHEOLOGY_DIR}/steps.csv",
-            laws=f"{RHEOLOGY_DIR}/laws.yaml",
-            parameters=f"{RHEOLOGY_DIR}/parameters.nc",
-            summary=f"{RHEOLOGY_DIR}/summary.yaml",
-            doe=f"{RHEOLOGY_DIR}/doe_levels.yaml",
+            fits=kept_on_failure(report(f"{RHEOLOGY_DIR}/fits.csv", caption="../report/rheology_fits.rst",
+                                        category="Rheology")),
+            steps=kept_on_failure(f"{RHEOLOGY_DIR}/steps.csv"),
+            laws=kept_on_failure(f"{RHEOLOGY_DIR}/laws.yaml"),
+            parameters=kept_on_failure(f"{RHEOLOGY_DIR}/parameters.nc"),
+            summary=kept_on_failure(f"{RHEOLOGY_DIR}/summary.yaml"),
+            doe=kept_on_failure(f"{RHEOLOGY_DIR}/doe_levels.yaml"),
             **_rheology_plots(),
         log:
             f"logs/{STUDY}/rheology.log",
@@ -53,12 +54,12 @@ if RHEOLOGY:
         threads: 1
         params:
             py=PY,
-            config=lambda wildcards: " ".join(_rheology_config_files()),
+            config=lambda wildcards: _rheology_config_files(),
             block=json.dumps(RHEOLOGY, sort_keys=True),
             outdir=RHEOLOGY_DIR,
         shell:
-            "{params.py} -m dfpipe rheology {params.config} --data {input.data} -o {params.outdir}"
-            " --threads {threads} > {log} 2>&1"
+            "{params.py:q} -m dfpipe rheology {params.config:q} --data {input.data:q} -o {params.outdir:q}"
+            " --threads {threads:q} > {log:q} 2>&1"
 
 
 def rheology_targets():

@@ -16,8 +16,8 @@ rule runout:
         kernels=kernels_compiled("runout"),
         blocks=scene_blocks_file("runout"),
     output:
-        runout="results/{scene}/runout.nc",
-        maps=[report(f, caption="../report/runout_maps.rst", category="Runout maps", subcategory="{scene}")
+        runout=kept_on_failure("results/{scene}/runout.nc"),
+        maps=[kept_on_failure(report(f, caption="../report/runout_maps.rst", category="Runout maps", subcategory="{scene}"))
               for f in expand("results/{{scene}}/maps/{quantity}.tif", quantity=RUNOUT_MAPS)],
     log:
         "logs/{scene}/runout.log",
@@ -29,8 +29,8 @@ rule runout:
         blocks=scene_blocks("runout"),
         maps="results/{scene}/maps",
     shell:
-        "{params.py} -m dfpipe runout {input.scene} --terrain {input.terrain} -o {output.runout}"
-        " --maps {params.maps} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe runout {input.scene:q} --terrain {input.terrain:q} -o {output.runout:q}"
+        " --maps {params.maps:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def runout_targets():

@@ -3,7 +3,7 @@ rule terrain:
         scene=ancient_scene_file,
         data=scene_data_files,
     output:
-        "results/{scene}/terrain.nc",
+        kept_on_failure("results/{scene}/terrain.nc"),
     log:
         "logs/{scene}/terrain.log",
     benchmark:
@@ -13,7 +13,7 @@ rule terrain:
         py=PY,
         blocks=scene_blocks("terrain"),
     shell:
-        "{params.py} -m dfpipe terrain {input.scene} -o {output} --threads {threads} > {log} 2>&1"
+        "{params.py:q} -m dfpipe terrain {input.scene:q} -o {output:q} --threads {threads:q} > {log:q} 2>&1"
 
 
 def terrain_targets():

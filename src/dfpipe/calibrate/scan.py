@@ -100,14 +100,14 @@ def write_point(path: str, rec: dict) -> None:
 def read_points(paths: list[str], key: str, design: np.ndarray, names: list[str]) -> list[dict]:
     """The point files of one scan, in point order; a file of another scan, a missing or repeated
     point, or a point off the design is an InputError naming the file and the key."""
-    import yaml
+    from dfpipe.scene import read_yaml
 
     by_index: dict[int, dict] = {}
     for path in paths:
         try:
-            rec = yaml.safe_load(Path(path).read_text())
-        except (OSError, UnicodeDecodeError, yaml.YAMLError) as exc:
-            raise InputError(f"cannot read a scan point file ({exc})", file=str(path)) from None
+            rec = read_yaml(path)
+        except InputError as exc:
+            raise InputError(f"cannot read a scan point file ({exc.message})", file=str(path)) from None
         if not isinstance(rec, dict) or rec.get("kind") != KIND:
             raise InputError(f"not a scan point file (kind is not '{KIND}')", file=str(path), key="kind")
         if rec.get("scan_key") != key:
