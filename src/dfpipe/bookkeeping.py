@@ -127,3 +127,29 @@ def study_slug(config: dict) -> str:
     name = str(config.get("study") or "study")
     slug = re.sub(r"[^a-z0-9.-]+", "_", name.lower()).strip("_.")
     return slug or "study"
+
+
+# Which workflow rule (and dfpipe subcommand) writes each kind of file: a corrupt input is named with
+# the rule that made it and the --forcerun that rebuilds it. Matched on the path's last parts.
+PRODUCERS: tuple[tuple[str, str, str], ...] = (
+    (r"(^|/)terrain\.nc$", "terrain", "dfpipe terrain"),
+    (r"(^|/)runout\.nc$", "runout", "dfpipe runout"),
+    (r"(^|/)bed_budget\.csv$", "erosion_budget", "dfpipe erosion"),
+    (r"(^|/)reservoir/[^/]+\.nc$", "reservoir_case", "dfpipe reservoir"),
+    (r"(^|/)ensemble/members/[^/]+\.nc$", "ensemble_member", "dfpipe ensemble member"),
+    (r"(^|/)ensemble/members\.csv$", "ensemble_table", "dfpipe ensemble sample"),
+    (r"(^|/)ensemble/ensemble\.nc$", "ensemble_aggregate", "dfpipe ensemble aggregate"),
+    (r"(^|/)rheology/[^/]+$", "rheology", "dfpipe rheology"),
+    (r"(^|/)surfaces\.json$", "surrogate_fit", "dfpipe surrogate fit"),
+    (r"(^|/)capture\.(nc|yaml)$", "capture", "dfpipe surrogate capture"),
+)
+
+
+def rebuild_hint(path: str | Path) -> str:
+    """'made by <command> (workflow rule <rule>; rebuild: snakemake --forcerun <rule> -- <path>)', or ''."""
+    p = Path(path).as_posix()
+    for pattern, rule, command in PRODUCERS:
+        if re.search(pattern, p):
+            return (f"it is made by `{command}` (workflow rule {rule}); rebuild it with "
+                    f"`snakemake --cores 2 --forcerun {rule} -- {p}`")
+    return ""

@@ -108,6 +108,9 @@ def add_common(p: argparse.ArgumentParser) -> None:
 
 
 def setup_runtime(args) -> None:
+    from dfpipe.runtime import check_environment
+
+    check_environment()
     handlers: list[logging.Handler] = [logging.StreamHandler(sys.stderr)]
     if getattr(args, "log", None):
         handlers.append(logging.FileHandler(args.log, mode="a", encoding="utf-8"))
@@ -156,11 +159,14 @@ def main(argv: list[str] | None = None) -> int:
     if not getattr(args, "func", None):
         parser.print_help()
         return 1
-    from dfpipe.io.atomic import OutputError, is_write_error, publish_set
+    from dfpipe.io.atomic import OutputError, check_writable, is_write_error, publish_set
 
     old_handlers = _install_signal_handlers()
     try:
         setup_runtime(args)
+        # outputs in the way (a folder named like the file) or unwritable: found before the run, not after
+        check_writable([getattr(args, k) for k in getattr(args, "output_files", ()) if getattr(args, k, None)],
+                       [getattr(args, k) for k in getattr(args, "output_dirs", ()) if getattr(args, k, None)])
         with publish_set():  # all of a stage's outputs, or none of them
             return int(args.func(args) or 0)
     except InputError as exc:

@@ -31,7 +31,7 @@ def add_parser(subparsers) -> None:
     mode.add_argument("--scan-results", nargs="+", default=None, metavar="POINT.yaml",
                       help="point files of every scan point: the fit continues from them (no scan runouts)")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output", "table"))
 
 
 def _setup(args):
@@ -120,6 +120,7 @@ def _fit_and_write(args, cfg, names, bounds, objective, scan_residuals) -> int:
 
     from dfpipe.calibrate.fit import fit
     from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.csv_output import neutralised_rows
 
     log = logging.getLogger("dfpipe.calibrate")
     res = fit(objective, names, bounds, scan_points=cfg["scan_points"], method=cfg["method"],
@@ -134,7 +135,7 @@ def _fit_and_write(args, cfg, names, bounds, objective, scan_residuals) -> int:
         with open(tmp, "w", newline="") as fh:
             w = csv.DictWriter(fh, fieldnames=keys)
             w.writeheader()
-            w.writerows(rows)
+            w.writerows(neutralised_rows(rows))
     out = {"scene": str(args.scene), "calibration": str(args.calibration), **res.summary(),
            "bounds": {n: [float(a), float(b)] for n, (a, b) in zip(names, bounds)},
            "method": cfg["method"], "scan_points": int(sum(p == "scan" for p in phases)),

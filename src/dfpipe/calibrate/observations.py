@@ -35,9 +35,9 @@ class GaugeSeries:
 
 def read_gauge_csv(path: str | Path) -> dict[str, GaugeSeries]:
     """Observed gauge series keyed by gauge name. Bad file: InputError naming file and column."""
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("observations file not found", file=str(p))
+    from dfpipe.io.bounded_read import MAX_CSV_BYTES, check_file_size
+
+    p = check_file_size(path, MAX_CSV_BYTES, "observations CSV file")
     try:
         with open(p, newline="", encoding="utf-8") as fh:
             reader = csv.DictReader(fh)

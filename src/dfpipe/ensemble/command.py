@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
     s.add_argument("--parameters", default=None, help=samples_help)
     s.add_argument("-o", "--output", required=True, help="member table CSV")
     add_common(s)
-    s.set_defaults(func=run)
+    s.set_defaults(func=run, output_files=("output",))
 
     m = sub.add_parser("member", help="run one member's runout and write its member file")
     m.add_argument("scene", help="scene YAML with an ensemble block")
@@ -37,7 +37,7 @@ def add_parser(subparsers) -> None:
     m.add_argument("--peak-files", default=None,
                    help="folder for AvaFrame-named peak files <scene>_<member>_{ppr,pft,pfv}.tif")
     add_common(m)
-    m.set_defaults(func=run)
+    m.set_defaults(func=run, output_files=("output",), output_dirs=("peak_files",))
 
     a = sub.add_parser("aggregate", help="stream member files into probability, percentile and class maps")
     a.add_argument("scene", help="scene YAML with an ensemble block")
@@ -46,7 +46,7 @@ def add_parser(subparsers) -> None:
     a.add_argument("--maps", default=None, help="folder for the GeoTIFF maps")
     a.add_argument("--table", default=None, help="CSV of every member's values and run statistics")
     add_common(a)
-    a.set_defaults(func=run)
+    a.set_defaults(func=run, output_files=("output", "table"), output_dirs=("maps",))
 
 
 def _scene(path: str) -> dict:

@@ -87,6 +87,6 @@ def write_maps(ds: xr.Dataset, block: dict, folder: str | Path, crs: str | None)
 def write_table(rows: list[dict], path: str | Path, exact: bool = False) -> None:
     """CSV of rows; ``exact``: floats in their shortest round-trip form (the member table, whose
     values the member jobs read back), else to 8 digits."""
-    from dfpipe.io.atomic import write_text_atomic
+    from dfpipe.io.csv_output import write_table_csv
 
-    write_text_atomic(path, pd.DataFrame(rows).to_csv(index=False, float_format=None if exact else "%.8g"))
+    write_table_csv(pd.DataFrame(rows), path, float_format=None if exact else "%.8g")

@@ -21,14 +21,14 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="CSV budget (written atomically)")
     p.add_argument("--bed-map", default=None, help="GeoTIFF of the final bed elevation (m)")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output", "bed_map"))
 
 
 def run(args) -> int:
     from dfpipe.bookkeeping import check_built_for
     from dfpipe.erosion.budget import bed_budget
     from dfpipe.errors import InputError
-    from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.csv_output import write_table_csv
     from dfpipe.io.grid import crs_wkt_of, read_netcdf, write_geotiff
     from dfpipe.scene import load_scene
 
@@ -39,8 +39,7 @@ def run(args) -> int:
     check_built_for(terrain, scene, args.terrain)
     check_built_for(runout, scene, args.runout, "runout.nc")
     table = bed_budget(scene, terrain, runout, args.terrain, args.runout)
-    with atomic_path(args.output) as tmp:
-        table.to_csv(tmp, index=False, float_format="%.6g")
+    write_table_csv(table, args.output, float_format="%.6g")
     if args.bed_map:
         bed = terrain.elevation.values - runout.erosion_depth.fillna(0).values
         write_geotiff(args.bed_map, bed, terrain.x.values, terrain.y.values, crs_wkt_of(terrain), "m",

@@ -172,3 +172,30 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 110, close: bool = True
 
             plt.close(fig)
     return Path(path)
+
+
+def _probe_folder(folder: Path, target: Path) -> None:
+    """Create ``folder`` if missing and write and remove a probe file in it (permission bits do not
+    tell: root ignores them, a read-only mount does not)."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+        fd, probe = tempfile.mkstemp(prefix=".dfpipe-probe.", suffix=PART, dir=folder)
+        os.close(fd)
+        os.unlink(probe)
+    except OSError as exc:
+        raise OutputError(target, _reason(exc)) from exc
+
+
+def check_writable(files=(), folders=()) -> None:
+    """Before a stage runs: each output file is not a folder and its folder takes new files; each output
+    folder is not a file and takes new files. Raises :class:`OutputError` (exit 4) naming the path."""
+    for f in files:
+        p = Path(f)
+        if p.is_dir():
+            raise OutputError(p, "is a folder, not a file (remove it or choose another output name)")
+        _probe_folder(p.parent, p)
+    for d in folders:
+        p = Path(d)
+        if p.exists() and not p.is_dir():
+            raise OutputError(p, "is a file, not a folder")
+        _probe_folder(p, p)

@@ -88,7 +88,10 @@ def read_netcdf(path: str | os.PathLike) -> xr.Dataset:
         with xr.open_dataset(p, engine="netcdf4") as ds:
             return ds.load()
     except (OSError, ValueError) as exc:
-        raise InputError(f"cannot read netCDF ({exc})", file=str(p)) from exc
+        from dfpipe.bookkeeping import rebuild_hint
+
+        hint = rebuild_hint(p)
+        raise InputError(f"cannot read netCDF ({exc})" + (f"; {hint}" if hint else ""), file=str(p)) from exc
 
 
 def crs_wkt_of(ds: xr.Dataset) -> str | None:

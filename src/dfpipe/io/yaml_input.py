@@ -18,12 +18,12 @@ linear in the file, not in its expansion.
 from __future__ import annotations
 
 import os
-from pathlib import Path
 from typing import Any
 
 import yaml
 
 from dfpipe.errors import InputError
+from dfpipe.io.bounded_read import read_text_bounded
 
 MAX_BYTES = 4 * 1024 * 1024  # a scene or study config is a few kB; a calibration file a few 10 kB
 MAX_ALIASES = 256
@@ -89,15 +89,6 @@ def _check_graph(root, file: str, max_aliases: int, max_nodes: int) -> None:
             stack.extend((v, False) for v in reversed(node.value))
 
 
-def _decode(raw: bytes, file: str) -> str:
-    try:
-        text = raw.decode("utf-8")
-    except UnicodeDecodeError as exc:
-        raise InputError(f"not UTF-8 text (byte 0x{raw[exc.start]:02x} at offset {exc.start}); save the file "
-                         "as UTF-8", file=file) from None
-    return text[1:] if text.startswith("\ufeff") else text
-
-
 def loads(text: str, file: str = "<string>", *, max_aliases: int = MAX_ALIASES, max_nodes: int = MAX_NODES) -> Any:
     """Parse YAML text strictly (see the module docstring); errors name ``file``."""
     loader = _Loader(text)
@@ -117,27 +108,6 @@ def loads(text: str, file: str = "<string>", *, max_aliases: int = MAX_ALIASES, 
                              "mappings", file=file) from None
     finally:
         loader.dispose()
-
-
-def read_bytes_bounded(path: str | os.PathLike, max_bytes: int, what: str = "file") -> bytes:
-    """The file's bytes, refused with one message when missing, a folder, or over ``max_bytes``."""
-    p = Path(path)
-    if p.is_dir():
-        raise InputError(f"is a folder, not a {what}", file=str(p))
-    if not p.is_file():
-        raise InputError("file not found", file=str(p))
-    size = p.stat().st_size
-    if size > max_bytes:
-        raise InputError(f"{size:,} bytes, more than the {max_bytes:,} a {what} may have", file=str(p))
-    try:
-        return p.read_bytes()
-    except OSError as exc:
-        raise InputError(f"cannot read ({exc.strerror or exc})", file=str(p)) from None
-
-
-def read_text_bounded(path: str | os.PathLike, max_bytes: int, what: str = "file") -> str:
-    """UTF-8 text of a bounded file (see :func:`read_bytes_bounded`)."""
-    return _decode(read_bytes_bounded(path, max_bytes, what), str(path))
 
 
 def load(path: str | os.PathLike, *, max_bytes: int = MAX_BYTES, max_aliases: int = MAX_ALIASES,

@@ -25,7 +25,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--build", action="append", choices=["serial", "parallel"], default=None,
                    help="only this build of the particle loops (repeatable; default both)")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("marker",))
 
 
 def run(args) -> int:

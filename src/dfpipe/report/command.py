@@ -26,7 +26,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("--figures", default=None, metavar="DIR",
                    help="folder for the PNG figures (default: <output stem>_figures beside the HTML)")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output",), output_dirs=("figures",))
 
 
 def run(args) -> int:

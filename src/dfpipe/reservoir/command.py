@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("-o", "--output", required=True, help="case netCDF to write")
     p.add_argument("--png", default=None, help="also write a PNG of snapshots and probes")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output", "png"))
 
 
 def run(args: argparse.Namespace) -> int:

@@ -20,7 +20,7 @@ def add_parser(subparsers) -> None:
     p.add_argument("-o", "--output", required=True, help="output folder (created if missing)")
     p.add_argument("--data", default=None, help="viscometer CSV to use instead of rheology.data")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_dirs=("output",))
 
 
 def load_block(paths: list[str]) -> tuple[dict, str]:

@@ -119,9 +119,9 @@ def _cell(text: str, name: str, factor: float, file: str, where: str) -> float:
 def read_viscometer_csv(path: str | Path, geometry: Geometry) -> Readings:
     """Read and validate the viscometer file; bob stress and C_v in SI."""
     file = str(path)
-    p = Path(path)
-    if not p.is_file():
-        raise InputError("file not found", file=file)
+    from dfpipe.io.bounded_read import MAX_CSV_BYTES, check_file_size
+
+    p = check_file_size(path, MAX_CSV_BYTES, "viscometer CSV file")
     try:
         with open(p, newline="", encoding="utf-8-sig") as fh:
             lines = [(i, line) for i, line in enumerate(fh, start=1)

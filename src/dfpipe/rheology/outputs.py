@@ -143,10 +143,12 @@ def _plain(x):
 
 
 def write_outputs(res: StageResult, block: dict, outdir: str | Path) -> list[Path]:
+    from dfpipe.io.csv_output import table_csv
+
     out = Path(outdir)
     out.mkdir(parents=True, exist_ok=True)
     # all documents are built before anything is written
-    fits, steps = fits_table(res).to_csv(index=False), steps_table(res).to_csv(index=False)
+    fits, steps = table_csv(fits_table(res)), table_csv(steps_table(res))
     texts = {"fits.csv": fits, "steps.csv": steps, "laws.yaml": _yaml(laws_document(res, block)),
              "summary.yaml": _yaml(summary_document(res, block)),
              "doe_levels.yaml": _yaml(doe_levels(res.tau_y, res.eta_b, block["doe_percentiles"]))}

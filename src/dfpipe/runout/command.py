@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
                    help="also write the particles (position, velocity, volume, thickness, depth) at every "
                    "output time to this netCDF (CF point data, docs/runout.md)")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output",), output_dirs=("maps",))
 
 
 def run(args) -> int:

@@ -23,7 +23,7 @@ def add_parser(subparsers) -> None:
     d.add_argument("-o", "--output", required=True,
                    help="design CSV (tau_B Pa, eta_B Pa s, slope_deg, water_level m, case)")
     add_common(d)
-    d.set_defaults(func=run)
+    d.set_defaults(func=run, output_files=("output",))
 
     f = sub.add_parser("fit", help="fit response surfaces of the overflow volumes to reservoir case files")
     f.add_argument("cases", nargs="+", metavar="CASE", help="reservoir case netCDF files (dfpipe reservoir output)")
@@ -31,7 +31,7 @@ def add_parser(subparsers) -> None:
     f.add_argument("-o", "--output", required=True, help="surfaces JSON")
     f.add_argument("--plots", default=None, help="folder for parity / residual PNGs")
     add_common(f)
-    f.set_defaults(func=run)
+    f.set_defaults(func=run, output_files=("output",), output_dirs=("plots",))
 
     c = sub.add_parser("capture", help="Monte Carlo capture rates per water level on the fitted surfaces")
     c.add_argument("surfaces", help="surfaces JSON from 'dfpipe surrogate fit'")
@@ -43,7 +43,7 @@ def add_parser(subparsers) -> None:
     c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
     c.add_argument("--summary", default=None, help="YAML summary (statistics per water level, finding check)")
     add_common(c)
-    c.set_defaults(func=run)
+    c.set_defaults(func=run, output_files=("output", "summary"), output_dirs=("plots",))
 
 
 def _capture_config(paths: list[str]) -> tuple[dict, str]:
@@ -64,14 +64,13 @@ def run(args: argparse.Namespace) -> int:
 
 
 def _design(args, cfg) -> int:
-    from dfpipe.io.atomic import atomic_path
+    from dfpipe.io.csv_output import write_table_csv
     from dfpipe.surrogate.design import design_table
     from dfpipe.reservoir.naming import reservoir_case_name
 
     table = design_table(cfg, file=args.config)
     table["case"] = [reservoir_case_name(*row) for row in table[["tau_B", "eta_B", "slope_deg", "water_level"]].to_numpy()]
-    with atomic_path(args.output) as tmp:
-        table.to_csv(tmp, index=False)
+    write_table_csv(table, args.output)
     return 0
 
 

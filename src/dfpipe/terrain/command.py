@@ -21,7 +21,7 @@ def add_parser(sub) -> None:
     p.add_argument("-o", "--output", required=True, help="output netCDF (written atomically)")
     p.add_argument("--geotiff", default=None, help="also write the elevation as GeoTIFF here")
     add_common(p)
-    p.set_defaults(func=run)
+    p.set_defaults(func=run, output_files=("output",))
 
 
 def run(args) -> int:

@@ -33,13 +33,54 @@ def box_mask(grid: Grid, box) -> np.ndarray:
             & (grid.y[:, None] >= ymin) & (grid.y[:, None] < ymax))
 
 
-def geojson_shapes(path: Path, file: str, key: str) -> list[dict]:
-    if not path.is_file():
+# Size guard of a GeoJSON area (the self-intersection test is quadratic in a ring's vertices): a file
+# of at most MAX_GEOJSON_BYTES, MAX_FEATURES features, MAX_RING_VERTICES vertices a ring, and in all
+# at most VERTICES_PER_CELL vertices per terrain cell (at least MIN_VERTEX_BUDGET): an outline finer
+# than the grid adds nothing to the rasterised area.
+MAX_GEOJSON_BYTES = 32 * 1024 * 1024
+MAX_FEATURES = 10_000
+MAX_RING_VERTICES = 20_000
+VERTICES_PER_CELL = 4
+MIN_VERTEX_BUDGET = 20_000
+
+
+def _check_size(feats: list[dict], path: Path, file: str, key: str, cells: int | None) -> None:
+    if len(feats) > MAX_FEATURES:
+        raise InputError(f"{path}: {len(feats):,} features, more than {MAX_FEATURES:,}; merge or drop some",
+                         file=file, key=key)
+    budget = max(MIN_VERTEX_BUDGET, VERTICES_PER_CELL * cells) if cells else MIN_VERTEX_BUDGET * 10
+    total = 0
+    for i, feat in enumerate(feats):
+        g = feat.get("geometry")
+        if not isinstance(g, dict) or g.get("type") not in ("Polygon", "MultiPolygon"):
+            continue
+        for ring in _rings(g):
+            n = len(ring) if isinstance(ring, list) else 0
+            total += n
+            if n > MAX_RING_VERTICES:
+                raise InputError(f"{path}, feature {i}: a ring of {n:,} vertices, more than {MAX_RING_VERTICES:,}; "
+                                 "simplify the outline to about the cell size (QGIS Simplify, ogr2ogr -simplify)",
+                                 file=file, key=key)
+    if total > budget:
+        raise InputError(f"{path}: {total:,} vertices, more than the {budget:,} a terrain of {cells or 0:,} cells "
+                         f"can use ({VERTICES_PER_CELL} a cell); simplify the outline to about the cell size "
+                         "(QGIS Simplify, ogr2ogr -simplify)", file=file, key=key)
+
+
+def geojson_shapes(path: Path, file: str, key: str, cells: int | None = None) -> list[dict]:
+    """The Polygon and MultiPolygon geometries of a GeoJSON file, checked (:func:`check_polygon`) and
+    within the size guard above (``cells``: the terrain's cell count that prices the vertices)."""
+    from dfpipe.io.yaml_input import read_text_bounded
+
+    if not path.is_file() and not path.is_dir():
         raise InputError(f"GeoJSON file not found: {path}", file=file, key=key)
     try:
-        data = json.loads(path.read_text(encoding="utf-8"))
-    except (OSError, json.JSONDecodeError) as exc:
-        raise InputError(f"not valid GeoJSON: {path} ({exc})", file=file, key=key) from exc
+        text = read_text_bounded(path, MAX_GEOJSON_BYTES, "GeoJSON file")
+        data = json.loads(text)
+    except InputError as exc:
+        raise InputError(exc.message + f" ({path})", file=file, key=key) from None
+    except (json.JSONDecodeError, RecursionError) as exc:
+        raise InputError(f"not valid GeoJSON: {path} ({exc})", file=file, key=key) from None
     if not isinstance(data, dict):
         raise InputError(f"not a GeoJSON object: {path}", file=file, key=key)
     if data.get("type") == "FeatureCollection":
@@ -48,6 +89,7 @@ def geojson_shapes(path: Path, file: str, key: str) -> list[dict]:
         feats = [data]
     else:
         feats = [{"geometry": data}]
+    _check_size(feats, path, file, key, cells)
     geoms = []
     for i, feat in enumerate(feats):
         g = feat.get("geometry")
@@ -137,7 +179,8 @@ def area_field(grid: Grid, item: dict, value_key: str, scene: dict, key: str) ->
     if "box" in item:
         return np.where(box_mask(grid, item["box"]), float(item[value_key]), 0.0)
     if "polygon" in item:
-        shapes = geojson_shapes(resolve_path(scene, item["polygon"]), file, f"{key}.polygon")
+        shapes = geojson_shapes(resolve_path(scene, item["polygon"]), file, f"{key}.polygon",
+                                cells=grid.shape[0] * grid.shape[1])
         return np.where(polygon_mask(grid, shapes), float(item[value_key]), 0.0)
     return raster_values(grid, resolve_path(scene, item["raster"]), file, f"{key}.raster")
 
