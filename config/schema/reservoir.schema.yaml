@@ -19,7 +19,7 @@ properties:
   slope_deg:
     type: number
     minimum: 0
-    maximum: 60
+    exclusiveMaximum: 60
     default: 10.0
     description: Approach slope angle theta (degrees).
   water_level:

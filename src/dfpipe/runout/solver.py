@@ -399,14 +399,29 @@ class Runout:
                 bed.update_cells(self.b, self.fields, self.touched, nt, self.terrain.dx, self.terrain.dy,
                                  p.curvature)
 
+    def _speed_guard_message(self, smax: float) -> str:
+        """Why the speed guard tripped: a guard set below flowing speeds, a release so thick that its
+        own gravity wave is faster than the guard, or an unstable run."""
+        p, n = self.p, self.n
+        head = (f"particle speed {smax:.3g} m/s exceeds runout.max_speed ({p.max_speed:g} m/s) at t = {self.t:.3f} s, "
+                f"step {self.step}")
+        hmax = float(self.buf.h[:n].max()) if n else 0.0
+        wave = math.sqrt(9.81 * hmax) if math.isfinite(hmax) and hmax > 0 else 0.0
+        if p.max_speed < 1.0:
+            return (f"{head}; runout.max_speed is a blow-up guard and {p.max_speed:g} m/s is below any flowing "
+                    "speed: set it above the fastest speed the flow can reach (its default)")
+        if 2.0 * wave > p.max_speed:
+            return (f"{head}; the flow is {hmax:.3g} m thick, whose gravity wave alone travels at {wave:.3g} m/s: "
+                    "check the release thickness or volume (in m and m3), or raise runout.max_speed")
+        return f"{head}; the run is unstable (lower runout.time.cfl)"
+
     def _guards_and_peaks(self) -> None:
         """Blow-up guard, peaks at the particles' cells, drift, gauge crossings."""
         p, buf, s, n = self.p, self.buf, self.buf.state, self.n
         _speed(s[UX], s[UY], s[UZ], n, buf.speed)
         smax = float(buf.speed[:n].max())
         if not math.isfinite(smax) or smax > p.max_speed:
-            raise SolverError(f"particle speed {smax:.3g} m/s exceeds runout.max_speed ({p.max_speed} m/s) "
-                              f"at t = {self.t:.3f} s, step {self.step}; the run is unstable (lower runout.time.cfl)")
+            raise SolverError(self._speed_guard_message(smax))
         maps.update_peaks(buf.h, s[UX], s[UY], s[UZ], buf.cell, n, self.t, p.rho, p.arrival_h, self.peaks)
         physics.drift(s[X], s[Y], s[UX], s[UY], n, self.dt, buf.xold, buf.yold)
         if self.ngauge:

@@ -114,6 +114,29 @@ def file_elevation(scene: dict):
     return x, y, z, dst_crs, filled
 
 
+def _extent(grid):
+    h = grid.cell / 2
+    return (float(grid.x.min()) - h, float(grid.y.min()) - h, float(grid.x.max()) + h, float(grid.y.max()) + h)
+
+
+def _extent_text(grid) -> str:
+    return "[" + ", ".join(f"{v:.6g}" for v in _extent(grid)) + "]"
+
+
+def check_box(grid, box, file: str, key: str) -> None:
+    """An inverted box is an error; a box partly outside the terrain is clipped, and the log says how much."""
+    xmin, ymin, xmax, ymax = map(float, box)
+    if xmin >= xmax or ymin >= ymax:
+        raise InputError(f"box {list(box)} is inverted or empty: the order is [xmin, ymin, xmax, ymax] with "
+                         "xmin < xmax and ymin < ymax", file=file, key=key)
+    ex0, ey0, ex1, ey1 = _extent(grid)
+    inside = max(0.0, min(xmax, ex1) - max(xmin, ex0)) * max(0.0, min(ymax, ey1) - max(ymin, ey0))
+    share = 1.0 - inside / ((xmax - xmin) * (ymax - ymin))
+    if share > 1e-9 and inside > 0:
+        log.warning("%s: %s: %.1f %% of the box %s lies outside the terrain extent %s and is clipped off",
+                    file, key, 100 * share, list(box), _extent_text(grid))
+
+
 def area_sum(grid, items: list, value_key: str, scene: dict, block: str, valid: np.ndarray,
              offset: int = 0) -> np.ndarray:
     """Sum the area fields of a block; an area on NODATA or off the grid is an error naming it."""
@@ -121,10 +144,14 @@ def area_sum(grid, items: list, value_key: str, scene: dict, block: str, valid: 
     for i, item in enumerate(items, start=offset):
         key = block if block.endswith("footprint") else f"{block}[{i}]"
         key += f" ({item['name']})" if item.get("name") else ""
+        if "box" in item:
+            check_box(grid, item["box"], scene["_file"], key)
         field = rasterise.area_field(grid, item, value_key, scene, key)
         inside = field > 0
         if not inside.any():
-            raise InputError("area covers no cell of the terrain (outside the extent?)", file=scene["_file"], key=key)
+            raise InputError(f"area covers no cell centre of the terrain: outside its extent {_extent_text(grid)} "
+                             f"or smaller than a cell ({grid.cell:g} m; a finer terrain.cell_size resolves it)",
+                             file=scene["_file"], key=key)
         if (inside & ~valid).any():
             raise InputError(f"area touches NODATA terrain in {int((inside & ~valid).sum())} cells",
                              file=scene["_file"], key=key)

@@ -70,7 +70,13 @@ def read_raster(path: Path, scene_file: str, key: str, variable: str | None = No
             # the band as float64, its mask and the NaN-filled copy, before any of it is read
             check_memory(float(ds.width) * float(ds.height) * RASTER_BYTES_PER_CELL,
                          f"raster {path} ({ds.width} x {ds.height} cells)", scene_file, key)
-            values = ds.read(1, masked=True).astype("float64").filled(np.nan)
+            header = (f"its header says {ds.width} x {ds.height} cells of {ds.dtypes[0]}; the file has "
+                      f"{path.stat().st_size:,} bytes: truncated, or a header that does not match the data?")
+            try:
+                values = ds.read(1, masked=True).astype("float64").filled(np.nan)
+            except (RasterioIOError, ValueError) as exc:
+                raise InputError(f"cannot read the cells of raster {path} ({exc}); {header}", file=scene_file,
+                                 key=key) from exc
             transform, crs, nodata = ds.transform, ds.crs, ds.nodata
     except (RasterioIOError, ValueError) as exc:
         raise InputError(f"cannot read raster {path} ({exc})", file=scene_file, key=key) from exc
