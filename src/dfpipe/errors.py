@@ -12,7 +12,8 @@ class InputError(Exception):
 
     def __init__(self, message: str, file: str | None = None, key: str | None = None):
         self.file = None if file is None else str(file)
-        self.key = key
+        # a key with a newline or another control character is shown quoted, so the message stays one line
+        self.key = key if key is None or str(key).isprintable() else repr(str(key))
         self.message = " ".join(str(message).split())  # one line, always
         super().__init__(self.__str__())
 
