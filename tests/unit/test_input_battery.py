@@ -161,7 +161,7 @@ def test_outputs_in_the_way_are_found_before_the_run(tmp_path):
     with pytest.raises(OutputError):
         check_writable([tmp_path / "file" / "below.nc"])
     check_writable([tmp_path / "new" / "a.nc"], [tmp_path / "maps2"])
-    assert not list((tmp_path / "new").iterdir())  # the probe leaves nothing
+    assert not (tmp_path / "new").exists() and not (tmp_path / "maps2").exists()  # nothing is created
 
 
 def test_csv_text_cells_never_start_a_formula():
@@ -245,3 +245,20 @@ def test_corrupt_input_names_the_rule_that_makes_it(tmp_path):
     bad.write_bytes(b"\x89HDF not really")
     with pytest.raises(InputError, match=r"workflow rule runout.*--forcerun runout --"):
         read_netcdf(bad)
+
+
+def test_truncated_tiff_names_its_header_and_size(tmp_path):
+    import rasterio
+    from rasterio.transform import from_origin
+
+    from dfpipe.terrain.read import read_raster
+
+    path = tmp_path / "lie.tif"
+    with rasterio.open(path, "w", driver="GTiff", width=200, height=200, count=1, dtype="float32",
+                       crs="EPSG:32654", transform=from_origin(0, 2000, 10, 10)) as ds:
+        ds.write(np.ones((200, 200), "float32"), 1)
+    raw = path.read_bytes()
+    path.write_bytes(raw[: len(raw) // 3])  # the header still says 200 x 200
+    with pytest.raises(InputError, match=r"header says 200 x 200 cells of float32.*truncated") as exc:
+        read_raster(path, "scene.yaml", "terrain.path")
+    assert "terrain.path" in str(exc.value)

@@ -59,6 +59,12 @@ def dry_run_jobs(workdir: Path, *args: str) -> dict[str, int]:
     return jobs
 
 
+def output_name(listed: str) -> str:
+    """A path as a dry run lists it under "output:", without the flag Snakemake appends (" (update)":
+    every workflow output is kept through failed reruns, common.smk's kept_on_failure)."""
+    return re.sub(r"\s+\(update\)$", "", listed.strip())
+
+
 def touch_all(workdir: Path) -> None:
     """Mark every job done without running it: empty outputs, then `--touch` (time stamps and metadata
     in DAG order, params included), so a later dry run shows what an edit would rerun."""
@@ -68,7 +74,7 @@ def touch_all(workdir: Path) -> None:
         line = line.strip()
         if line.startswith("output:"):
             for name in line.split(":", 1)[1].split(","):
-                path = workdir / name.strip()
+                path = workdir / output_name(name)
                 if not path.suffix:  # a directory() output (report_figures)
                     path.mkdir(parents=True, exist_ok=True)
                     continue

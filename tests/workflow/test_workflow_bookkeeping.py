@@ -5,7 +5,7 @@ import os
 
 import pytest
 import yaml
-from smk import copy_workflow, dry_run_jobs, snakemake, touch_all
+from smk import copy_workflow, dry_run_jobs, output_name, snakemake, touch_all
 
 pytestmark = pytest.mark.workflow
 
@@ -70,7 +70,7 @@ RHEOLOGY = {"data": "resources/rheology/atami_synthetic_viscometer.csv", "sample
 def planned_outputs(wd, configfile):
     r = snakemake(wd, "-n", "--configfile", configfile)
     assert r.returncode == 0, r.stdout + r.stderr
-    return {name.strip() for line in (r.stdout + r.stderr).splitlines() if line.strip().startswith("output:")
+    return {output_name(name) for line in (r.stdout + r.stderr).splitlines() if line.strip().startswith("output:")
             for name in line.split(":", 1)[1].split(",")}
 
 

@@ -175,11 +175,16 @@ def save_figure(fig, path: str | os.PathLike, dpi: int = 110, close: bool = True
 
 
 def _probe_folder(folder: Path, target: Path) -> None:
-    """Create ``folder`` if missing and write and remove a probe file in it (permission bits do not
-    tell: root ignores them, a read-only mount does not)."""
+    """Write and remove a probe file in ``folder``, or in its nearest existing ancestor when it is yet
+    to be made (nothing is created: a stage that stops on bad input leaves no folder behind).
+    Permission bits do not tell: root ignores them, a read-only mount does not."""
+    existing = folder
+    while not existing.exists() and existing != existing.parent:
+        existing = existing.parent
+    if not existing.is_dir():
+        raise OutputError(target, f"{existing} is a file, not a folder")
     try:
-        folder.mkdir(parents=True, exist_ok=True)
-        fd, probe = tempfile.mkstemp(prefix=".dfpipe-probe.", suffix=PART, dir=folder)
+        fd, probe = tempfile.mkstemp(prefix=".dfpipe-probe.", suffix=PART, dir=existing)
         os.close(fd)
         os.unlink(probe)
     except OSError as exc:
