@@ -25,13 +25,14 @@ properties:
     description: Basal resistance.
     properties:
       model:
-        enum: [manning_coulomb, voellmy, bingham]
+        enum: [manning_coulomb, voellmy, bingham, pouliquen_forterre]
         default: manning_coulomb
         description: >
           manning_coulomb: Coulomb rho g_n h tan(delta) plus Manning rho g_n n^2 u^2 / h^(1/3)
           (eqs. 5-7 of Dolojan, Tsuji, Nomura, Terada & Moriguchi 2026, shallow-water SPH with erosion and entrainment); voellmy: mu rho g_n h + rho g u^2 / xi;
           bingham: depth-averaged Bingham, tau_b from the plug-flow law chosen by
-          bingham_law. The laws, their keys and what they become in the solver are one
+          bingham_law; pouliquen_forterre: granular friction rho g_n h mu(h, Fr) of Pouliquen &
+          Forterre (2002), Fr = u / sqrt(g_n h), keys pf_* or granular_from. The laws, their keys and what they become in the solver are one
           table, dfpipe.runout.laws (docs/runout.md, "Basal resistance").
       friction_angle_deg:
         type: number
@@ -95,6 +96,65 @@ properties:
         enum: [median, mean, p05, p95]
         default: median
         description: Which statistic of summary.yaml to use.
+      pf_mu1:
+        type: number
+        minimum: 0
+        default: 0.3839
+        description: >
+          pouliquen_forterre: mu1 = tan(theta_1) (-), the dynamic friction of thick layers
+          (h_stop -> infinity); default tan 21 deg (glass beads, Pouliquen & Forterre 2002, as
+          recalled). Ignored when granular_from is given.
+      pf_mu2:
+        type: number
+        minimum: 0
+        default: 0.5938
+        description: >
+          pouliquen_forterre: mu2 = tan(theta_2) (-), the friction of thin layers (h_stop -> 0);
+          above mu1. Default tan 30.7 deg. Ignored when granular_from is given.
+      pf_mu3:
+        type: number
+        minimum: 0
+        default: 0.4081
+        description: >
+          pouliquen_forterre: mu3 = tan(theta_3) (-), the start friction of thick layers:
+          mu_start(h) = mu3 + (mu2 - mu1) / (h / L + 1) holds a layer at rest; at least mu1
+          (mu1 itself: no start/stop hysteresis). Default tan 22.2 deg. Ignored when granular_from is given.
+      pf_beta:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.136
+        description: >
+          pouliquen_forterre: beta (-) of the flow rule Fr = beta h / h_stop(theta) - Gamma.
+          Ignored when granular_from is given.
+      pf_length_m:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.00065
+        description: >
+          pouliquen_forterre: L (m), the h_stop length: tan(theta) = mu1 + (mu2 - mu1) /
+          (h_stop / L + 1) (L d in the granular stage's file, d the grain diameter). Default
+          0.65 mm (0.5 mm glass beads). Ignored when granular_from is given.
+      pf_froude_offset:
+        type: number
+        default: 0.0
+        description: >
+          pouliquen_forterre: Gamma (-), offset of the flow rule (Forterre & Pouliquen 2003);
+          0 is Pouliquen (1999). Ignored when granular_from is given.
+      pf_exponent:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.001
+        description: >
+          pouliquen_forterre: gamma (-) of the blend mu = (Fr/beta)^gamma (mu(h, beta) -
+          mu_start(h)) + mu_start(h) below Fr = beta (Pouliquen & Forterre 2002: 1e-3, a
+          near-jump from start to dynamic friction). Ignored when granular_from is given.
+      granular_from:
+        type: string
+        description: >
+          The granular stage's friction-law parameter file (YAML, format
+          dfpipe-granular-friction, docs/granular.md); pf_mu1, pf_mu2, pf_mu3, pf_beta,
+          pf_length_m, pf_froude_offset and pf_exponent are read from the value entries of its
+          pouliquen_forterre mapping (mu1, mu2, mu3, beta, length, froude_offset, exponent).
   earth_pressure:
     type: object
     additionalProperties: false

@@ -25,8 +25,10 @@ def test_schema_models_are_the_table_laws():
     assert set(props["model"]["enum"]) == {law.model for law in laws.LAWS}
     assert set(props["bingham_law"]["enum"]) == {law.bingham_law for law in laws.LAWS if law.model == "bingham"}
     assert len({law.code for law in laws.LAWS}) == len(laws.LAWS)
-    codes = (physics.MANNING_COULOMB, physics.VOELLMY, physics.BINGHAM, physics.BINGHAM_EXACT)
-    assert codes == tuple(laws.BY_NAME[k].code for k in ("manning_coulomb", "voellmy", "bingham", "bingham_exact"))
+    codes = (physics.MANNING_COULOMB, physics.VOELLMY, physics.BINGHAM, physics.BINGHAM_EXACT,
+             physics.POULIQUEN_FORTERRE)
+    assert codes == tuple(laws.BY_NAME[k].code for k in ("manning_coulomb", "voellmy", "bingham", "bingham_exact",
+                                                          "pouliquen_forterre"))
 
 
 @pytest.mark.parametrize("law", laws.LAWS, ids=lambda law: law.name)
@@ -45,7 +47,8 @@ def test_scene_selects_the_law_and_converts_its_parameters(law):
         fr["bingham_law"] = law.bingham_law
     p = params.from_scene({"runout": {"friction": fr}})
     expected = {"manning_coulomb": (0.75 * math.tan(math.radians(20.0)), 0.05), "voellmy": (0.75 * 0.2, 400.0),
-                "bingham": (300.0, 20.0), "bingham_exact": (300.0, 20.0)}[law.name]
+                "bingham": (300.0, 20.0), "bingham_exact": (300.0, 20.0),
+                "pouliquen_forterre": (0.3839, 0.5938)}[law.name]  # the schema defaults of pf_mu1, pf_mu2
     assert p.model == law.code and p.law is law
     assert (p.p0, p.p1) == pytest.approx(expected, rel=1e-15)
 
@@ -60,6 +63,20 @@ def test_kernel_stress_is_the_table_law(name, p0, p1, stress):
     law = physics.BasalLaw(laws.BY_NAME[name].code, p0, p1, RHO, G, 1e-4)
     for gn, h, s in ((9.0, 0.5, 2.0), (8.0, 0.05, 7.0), (9.81, 2.0, 0.1)):
         assert physics.basal_stress(law, gn, h, s) == pytest.approx(stress(gn, h, s), rel=1e-12)
+
+
+def test_pouliquen_forterre_stress_is_the_table_law():
+    """rho h g_n mu(h, Fr): the dynamic branch mu1 + (mu2 - mu1) / (beta h / (L (Fr + Gamma)) + 1) at
+    Fr >= beta, the blend (Fr/beta)^gamma (mu(h, beta) - mu_start) + mu_start below, mu_start at rest."""
+    mu1, mu2, mu3, beta, ell, gam, ex = 0.36, 0.62, 0.40, 0.14, 0.3, 0.2, 1e-3
+    law = physics.BasalLaw(laws.POULIQUEN_FORTERRE, mu1, mu2, RHO, G, 1e-4,
+                           mu3, beta, ell, gam, ex)
+    mu_start = lambda h: mu3 + (mu2 - mu1) / (h / ell + 1)  # noqa: E731
+    mu_dyn = lambda h, fr: mu1 + (mu2 - mu1) / (beta * h / (ell * (fr + gam)) + 1)  # noqa: E731
+    for gn, h, s in ((9.0, 0.5, 2.0), (8.0, 0.05, 0.7), (9.81, 2.0, 0.1), (9.0, 1.0, 1e-6), (9.0, 1.0, 0.0)):
+        fr = s / math.sqrt(gn * h)
+        mu = mu_dyn(h, fr) if fr >= beta else (fr / beta) ** ex * (mu_dyn(h, beta) - mu_start(h)) + mu_start(h)
+        assert physics.basal_stress(law, gn, h, s) == pytest.approx(RHO * h * gn * mu, rel=1e-12)
 
 
 def test_exact_bingham_stress_solves_the_plug_flow_cubic():

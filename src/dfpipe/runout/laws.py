@@ -35,6 +35,10 @@ class Law:
     keys: tuple[tuple[str, str], ...]  # (runout.friction key, units as the schema states them)
     resistance: str  # A, B, C of the resistance A + B s + C s^2 per unit mass (docs)
     convert: Callable[[dict], tuple[float, float]]  # the friction block (defaults filled) -> (p0, p1)
+    # kernel parameters beyond p0, p1 (physics.BasalLaw's GRANULAR_FIELDS, in order) and the friction
+    # block -> their values; only pouliquen_forterre has them
+    extra: tuple[Parameter, ...] = ()
+    convert_extra: Callable[[dict], tuple[float, ...]] | None = None
 
 
 def _coulomb(fr: dict, coefficient: float) -> float:
@@ -70,9 +74,25 @@ LAWS = (
                    "+ tau_y^3 = 0", **_BINGHAM),
 )
 
+_PF_KEYS = ("pf_mu3", "pf_beta", "pf_length_m", "pf_froude_offset", "pf_exponent")
+LAWS += (
+    Law("pouliquen_forterre", 4, "pouliquen_forterre", None,
+        Parameter("mu1", "-", "pf_mu1"), Parameter("mu2", "-", "pf_mu2"),
+        (("pf_mu1", "-"), ("pf_mu2", "-"), ("pf_mu3", "-"), ("pf_beta", "-"), ("pf_length_m", "m"),
+         ("pf_froude_offset", "-"), ("pf_exponent", "-")),
+        "A = g_n mu(h, Fr), Fr = s / sqrt(g_n h), B = C = 0; mu = mu1 + (mu2 - mu1) / (beta h / (L (Fr + Gamma)) + 1) "
+        "for Fr >= beta, (Fr / beta)^gamma (mu(h, beta) - mu_start) + mu_start below, "
+        "mu_start = mu3 + (mu2 - mu1) / (h / L + 1) (Pouliquen & Forterre 2002)",
+        lambda fr: (fr["pf_mu1"], fr["pf_mu2"]),  # granular_from replaces them (params.law_parameters)
+        (Parameter("mu3", "-", "pf_mu3"), Parameter("beta", "-", "pf_beta"), Parameter("length", "m", "pf_length_m"),
+         Parameter("froude_offset", "-", "pf_froude_offset"), Parameter("exponent", "-", "pf_exponent")),
+        lambda fr: tuple(float(fr[k]) for k in _PF_KEYS)),
+)
+
 BY_NAME = {law.name: law for law in LAWS}
 MANNING_COULOMB, VOELLMY, BINGHAM, BINGHAM_EXACT = (BY_NAME[k].code for k in
                                                     ("manning_coulomb", "voellmy", "bingham", "bingham_exact"))
+POULIQUEN_FORTERRE = BY_NAME["pouliquen_forterre"].code
 
 
 def law_of(fr: dict) -> Law:
@@ -94,6 +114,8 @@ def table() -> str:
         sel = f"`model: {law.model}`" + (f", `bingham_law: {law.bingham_law}`" if law.bingham_law else "")
         keys = ", ".join(f"`{k}` ({u})" for k, u in law.keys)
         par = [f"`{q.name}` ({q.units}) = `{q.formula}`" for q in (law.p0, law.p1)]
+        if law.extra:
+            par[1] += "; " + ", ".join(f"`{q.name}` ({q.units}) = `{q.formula}`" for q in law.extra)
         rows.append(f"| `{law.name}` ({sel}; code {law.code}) | {keys} | {par[0]} | {par[1]} | {law.resistance} |")
     return "\n".join(rows)
 

@@ -64,7 +64,59 @@ def law_parameters(fr: dict, scene: dict | None = None) -> tuple[laws.Law, float
 
         p0, p1 = bingham_from_summary(str(resolve_path(scene or {}, fr["bingham_from"])), fr["bingham_statistic"],
                                       (scene or {}).get("_file"))
+    if law.model == "pouliquen_forterre" and fr.get("granular_from"):
+        v = granular_from_file(fr, scene)
+        p0, p1 = v["mu1"], v["mu2"]
     return law, float(p0), float(p1)
+
+
+def law_extra(fr: dict, scene: dict | None = None) -> tuple[float, ...]:
+    """The kernel parameters beyond p0, p1 (physics.BasalLaw, GRANULAR_FIELDS) of a friction block: its
+    law's, else the pouliquen_forterre defaults (the kernels take them for every law)."""
+    law = laws.law_of(fr)
+    if law.model == "pouliquen_forterre" and fr.get("granular_from"):
+        v = granular_from_file(fr, scene)
+        return tuple(v[k] for k in ("mu3", "beta", "length", "froude_offset", "exponent"))
+    pf = laws.BY_NAME["pouliquen_forterre"]
+    return tuple(float(x) for x in (law if law.convert_extra else pf).convert_extra({**RUNOUT_DEFAULTS["friction"], **fr}))
+
+
+def granular_from_file(fr: dict, scene: dict | None) -> dict:
+    """Values of the granular stage's friction-law parameter file (friction.granular_from)."""
+    from dfpipe.scene import resolve_path
+
+    return granular_parameter_file(str(resolve_path(scene or {}, fr["granular_from"])))
+
+
+def granular_parameter_file(path: str) -> dict:
+    """mu1, mu2, mu3, beta, length (m), froude_offset, exponent: the ``value`` of each entry of the
+    ``pouliquen_forterre`` mapping of a friction-law parameter file (format
+    dfpipe-granular-friction, version 1; docs/granular.md); the ranges as the granular stage
+    writes them (0 <= mu1 < mu2, mu3 >= mu1, beta, length, exponent > 0)."""
+    from dfpipe.scene import read_yaml
+
+    data = read_yaml(path)
+    if not isinstance(data, dict) or data.get("format") != "dfpipe-granular-friction" or data.get("version") != 1:
+        raise InputError("not a granular friction-law file (format: dfpipe-granular-friction, version: 1)",
+                         file=path, key="format")
+    pf = data.get("pouliquen_forterre")
+    out = {}
+    for key in ("mu1", "mu2", "mu3", "beta", "length", "froude_offset", "exponent"):
+        entry = pf.get(key) if isinstance(pf, dict) else None
+        if not isinstance(entry, dict) or "value" not in entry:
+            raise InputError("needs a mapping with 'value'", file=path, key=f"pouliquen_forterre.{key}")
+        try:
+            out[key] = float(entry["value"])
+        except (TypeError, ValueError):
+            raise InputError("not a number", file=path, key=f"pouliquen_forterre.{key}.value") from None
+        if not math.isfinite(out[key]):
+            raise InputError("must be finite", file=path, key=f"pouliquen_forterre.{key}.value")
+    for key, ok in (("mu1", out["mu1"] >= 0), ("mu2", out["mu2"] > out["mu1"]), ("mu3", out["mu3"] >= out["mu1"]),
+                    ("beta", out["beta"] > 0), ("length", out["length"] > 0), ("exponent", out["exponent"] > 0)):
+        if not ok:
+            raise InputError("out of range (0 <= mu1 < mu2, mu3 >= mu1, beta, length, exponent > 0)", file=path,
+                             key=f"pouliquen_forterre.{key}.value")
+    return out
 
 
 def earth_pressure(ep: dict) -> tuple[float, float]:
@@ -77,6 +129,7 @@ def earth_pressure(ep: dict) -> tuple[float, float]:
 
 
 _LAW0, _P0, _P1 = law_parameters(RUNOUT_DEFAULTS["friction"])
+_EXTRA0 = law_extra(RUNOUT_DEFAULTS["friction"])
 _K0 = earth_pressure(RUNOUT_DEFAULTS["earth_pressure"])
 
 
@@ -88,6 +141,8 @@ class Params:
     model: int = _LAW0.code
     p0: float = _P0
     p1: float = _P1
+    # kernel parameters beyond p0, p1 (physics.BasalLaw after h_min; pouliquen_forterre only)
+    extra: tuple = _EXTRA0
     k_expand: float = _K0[0]
     k_compress: float = _K0[1]
     spacing: float | None = _key("particles.spacing")  # no default: from the cell size (default_spacing)
@@ -164,6 +219,14 @@ def _check(ro: dict, file: str | None) -> None:
     for key in ("split_stretch_ratio", "split_ahead_ratio"):
         if 0.0 < pa[key] <= 1.0:  # any particle would pass it at once and split down to the volume limit
             raise InputError(f"must be 0 (off) or above 1, got {pa[key]}", file=file, key=f"runout.particles.{key}")
+    fr = ro["friction"]
+    if fr["model"] == "pouliquen_forterre" and not fr.get("granular_from"):
+        if fr["pf_mu2"] <= fr["pf_mu1"]:
+            raise InputError(f"must exceed pf_mu1 = {fr['pf_mu1']}, got {fr['pf_mu2']}", file=file,
+                             key="runout.friction.pf_mu2")
+        if fr["pf_mu3"] < fr["pf_mu1"]:
+            raise InputError(f"must be at least pf_mu1 = {fr['pf_mu1']}, got {fr['pf_mu3']}", file=file,
+                             key="runout.friction.pf_mu3")
     if ti["output_interval"] > ti["end_time"]:
         raise InputError("must not exceed runout.time.end_time", file=file, key="runout.time.output_interval")
 
@@ -188,7 +251,7 @@ def from_scene(scene: dict) -> Params:
             kw[f.name] = _lookup(ro, key)
     law, p0, p1 = law_parameters(ro["friction"], scene)
     k_expand, k_compress = earth_pressure(ro["earth_pressure"])
-    p = Params(**kw, model=law.code, p0=p0, p1=p1, k_expand=k_expand, k_compress=k_compress,
+    p = Params(**kw, model=law.code, p0=p0, p1=p1, extra=law_extra(ro["friction"], scene), k_expand=k_expand, k_compress=k_compress,
                ell_by_number=ro["particles"]["smoothing_length_from"] == "number_density")
     if bed:
         p.bed_tan_phi = math.tan(math.radians(bed["friction_angle_deg"]))

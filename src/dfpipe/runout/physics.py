@@ -6,6 +6,7 @@ codes and the meaning of their parameters p0, p1 are the table ``laws.LAWS``:
   manning_coulomb  A = g_n tan_delta,            C = g_n manning_n^2 / h^(4/3)   (eqs. 5-7)
   voellmy          A = g_n mu,                   C = g / (xi h)
   bingham          A = 1.5 tau_y / (rho h),      B = 3 eta_b / (rho h^2)
+  pouliquen_forterre  A = g_n mu(h, s / sqrt(g_n h))  (pf_friction; own branch, pf_implicit_speed)
 It is integrated backward in time on the speed after the driving forces:
 s_new = s* - dt (A + B s_new + C s_new^2), and s_new = 0 when s* <= dt A. So friction
 can stop a particle within a step but never reverse it, and a stiff Manning or
@@ -24,11 +25,18 @@ from collections import namedtuple
 import numba as nb
 
 from dfpipe.dispatch import jit, particle_loop
-from dfpipe.runout.laws import BINGHAM, BINGHAM_EXACT, MANNING_COULOMB, VOELLMY  # noqa: F401 (re-exported)
+from dfpipe.runout.laws import (BINGHAM, BINGHAM_EXACT, MANNING_COULOMB, POULIQUEN_FORTERRE,  # noqa: F401
+                                VOELLMY)
 
 # The basal law as the kernels take it: code and parameters p0, p1 (named per law in laws.LAWS),
-# flow density rho (kg m-3), gravity g (m s-2), thickness floor h_min (m) of the resistance terms
-BasalLaw = namedtuple("BasalLaw", "code p0 p1 rho g h_min")
+# flow density rho (kg m-3), gravity g (m s-2), thickness floor h_min (m) of the resistance terms;
+# then the parameters of pouliquen_forterre beyond p0 = mu1, p1 = mu2 (laws.LAWS, ``extra``): start
+# friction mu3 (-), flow-rule slope beta (-), h_stop length L (m), Froude offset Gamma (-), blend
+# exponent gamma (-), with placeholders for the other laws. Flat: numba's parallel loops cannot take
+# a record nested in a record.
+GRANULAR_FIELDS = ("mu3", "beta", "length", "froude_offset", "exponent")
+BasalLaw = namedtuple("BasalLaw", ("code", "p0", "p1", "rho", "g", "h_min") + GRANULAR_FIELDS,
+                      defaults=(0.0, 1.0, 1.0, 0.0, 1e-3))
 
 # The erodible bed as entrainment_demand takes it: left (m3 per terrain cell, remaining erodible
 # volume), tan_phi of the bed friction angle, cohesion (Pa), pore_pressure_ratio lambda (-),
@@ -81,8 +89,67 @@ def bingham_plug_stress(tau_y, eta_b, s, h, q):
 
 
 @nb.njit(inline="always")
+def pf_friction(law, gn, h, s):
+    """(mu, dmu/ds, mu_start) of Pouliquen & Forterre (2002) at thickness h, speed s:
+    Fr = s / sqrt(g_n h); mu_dyn(h, Fr) = mu1 + (mu2 - mu1) / (beta h / (L (Fr + Gamma)) + 1) for
+    Fr >= beta (Gamma: Forterre & Pouliquen 2003); mu_start(h) = mu3 + (mu2 - mu1) / (h / L + 1);
+    mu = (Fr / beta)^gamma (mu_dyn(h, beta) - mu_start(h)) + mu_start(h) for Fr < beta."""
+    mu1, dmu, beta, ell = law.p0, law.p1 - law.p0, law.beta, law.length
+    c = math.sqrt(max(gn, 1e-12) * h)
+    fr = s / c
+    mu_start = law.mu3 + dmu / (h / ell + 1.0)
+    k = beta * h / ell
+    if fr >= beta:
+        x = fr + law.froude_offset
+        return mu1 + dmu * x / (x + k), dmu * k / ((x + k) * (x + k) * c), mu_start
+    x = beta + law.froude_offset
+    mu_b = mu1 + dmu * x / (x + k)
+    if fr <= 0.0:
+        return mu_start, 0.0, mu_start
+    q = (fr / beta) ** law.exponent
+    return q * (mu_b - mu_start) + mu_start, law.exponent * q / fr * (mu_b - mu_start) / c, mu_start
+
+
+@nb.njit(inline="always")
+def pf_implicit_speed(law, s, dt, gn, h):
+    """Backward Euler s_new = s - dt g_n mu(h, s_new): 0 where s <= dt g_n mu_start(h) (a layer
+    at rest starts only where the driving exceeds the start friction); else the root in the
+    bracket [s - dt g_n mu_max, s - dt g_n mu_min] (mu's bounds over all Fr), by Newton kept
+    inside the bracket (bisection where it would leave it)."""
+    if gn <= 0.0:  # no normal load: no friction (as the Coulomb laws, A = g_n mu)
+        return s - dt * gn * law.p1
+    _, _, mu_start = pf_friction(law, gn, h, 0.0)
+    a = dt * gn
+    if s <= a * mu_start:
+        return 0.0
+    x = law.beta + law.froude_offset
+    k = law.beta * h / law.length
+    mu_b = law.p0 + (law.p1 - law.p0) * x / (x + k)
+    lo = max(s - a * max(law.p1, mu_start), 0.0)
+    hi = s - a * min(mu_b, mu_start)
+    v = hi
+    for _ in range(100):
+        mu, dmu, _ = pf_friction(law, gn, h, v)
+        f = v - s + a * mu
+        if f > 0.0:
+            hi = v
+        else:
+            lo = v
+        df = 1.0 + a * dmu
+        vn = v - f / df if df > 0.0 else 0.5 * (lo + hi)
+        if not (lo < vn < hi):
+            vn = 0.5 * (lo + hi)
+        if abs(vn - v) <= 1e-14 * s or hi - lo <= 1e-14 * s:
+            return vn
+        v = vn
+    return v
+
+
+@nb.njit(inline="always")
 def implicit_speed(law, s, dt, gn, h):
     """Speed after the backward-Euler friction step from speed s (0: stopped this step)."""
+    if law.code == POULIQUEN_FORTERRE:
+        return pf_implicit_speed(law, s, dt, gn, h)
     if law.code == BINGHAM_EXACT:
         tau_y, eta_b = law.p0, law.p1
         a = dt / (law.rho * h)  # stress -> speed change over the step
@@ -101,6 +168,8 @@ def implicit_speed(law, s, dt, gn, h):
 @nb.njit(inline="always")
 def basal_stress(law, gn, h, s):
     """Basal shear stress (Pa) at speed s."""
+    if law.code == POULIQUEN_FORTERRE:
+        return law.rho * h * gn * pf_friction(law, gn, h, s)[0]
     if law.code == BINGHAM_EXACT:
         return bingham_plug_stress(law.p0, law.p1, s, h, 1.0)
     fa, fb, fc = resistance(law, gn, h)

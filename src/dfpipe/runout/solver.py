@@ -220,7 +220,7 @@ class Runout:
         self.elev0 = self.b.copy()
         self.valid_flat = valid.ravel().astype(np.int8)
         self._seed(grid, valid, release, normal_z)
-        self.law = physics.BasalLaw(p.model, p.p0, p.p1, p.rho, p.g, p.h_min)
+        self.law = physics.BasalLaw(p.model, p.p0, p.p1, p.rho, p.g, p.h_min, *p.extra)
         self._books(valid, erodible)
         self._gauges(gauge_mask, gauge_lines)
         self.rec = Record()
