@@ -128,3 +128,20 @@ def test_bad_fit_input_is_an_input_error():
         laws.fit_mu_of_i([0.1, 0.2, 0.3], [0.4, 0.5])
     with pytest.raises(InputError):
         laws.fit_mu_of_i([0.1, 0.2, 0.3], [0.4, 0.5, 0.55])  # no degree of freedom left
+
+
+def test_the_runout_reads_the_file_the_stage_writes(tmp_path):
+    """The two readers (granular stage, runout) of one file agree; the runout takes L d as its length."""
+    from dfpipe.runout import params
+
+    rng = np.random.default_rng(2)
+    flow = laws.fit_flow_rule(*synthetic_flow(rng, gamma=0.2), d=D, fit_offset=True)
+    path = tmp_path / "friction.yaml"
+    laws.write_parameter_file(path, laws.parameter_document(flow, D, mu3=MU1 + 0.02))
+    mine = laws.read_parameter_file(path)
+    theirs = params.granular_parameter_file(str(path))
+    assert theirs == {k: mine[k] for k in theirs}
+    assert theirs["length"] == pytest.approx(flow.params["L"] * D, rel=1e-15)
+    p = params.from_scene({"runout": {"friction": {"model": "pouliquen_forterre", "granular_from": str(path)}}})
+    assert (p.p0, p.p1) == (mine["mu1"], mine["mu2"])
+    assert p.extra == tuple(mine[k] for k in ("mu3", "beta", "length", "froude_offset", "exponent"))

@@ -26,6 +26,8 @@ FRICTION_KEYS = {  # the parameters each friction model uses: always shown
     "manning_coulomb": ("friction_angle_deg", "manning_n"),
     "voellmy": ("voellmy_mu", "voellmy_xi"),
     "bingham": ("tau_y_pa", "eta_b_pa_s", "bingham_law", "bingham_from", "bingham_statistic"),
+    "pouliquen_forterre": ("pf_mu1", "pf_mu2", "pf_mu3", "pf_beta", "pf_length_m", "pf_froude_offset", "pf_exponent",
+                           "granular_from"),
 }
 RUN_ATTRS = (  # runout.nc attribute, label, unit
     ("particle_spacing", "initial particle spacing", "m"),
