@@ -200,8 +200,8 @@ def fit_flow_rule(theta_deg, h, u, theta_stop_deg, hs, d: float, g: float = 9.81
     stop = fit_h_stop(ts, hs_, d)
     mu1, mu2, el = stop.values
     x = hh / h_stop(th, mu1, mu2, el * d)
-    if not np.all(np.isfinite(x)):
-        raise InputError("a flow angle lies at or below theta_1 of the h_stop fit", key="theta_deg")
+    if not np.all(np.isfinite(x) & (x > 0)):
+        raise InputError("a flow angle lies outside (theta_1, theta_2) of the h_stop fit", key="theta_deg")
     design = np.column_stack([x, -np.ones_like(x)]) if fit_offset else x[:, None]
     coef, *_ = np.linalg.lstsq(design, fr, rcond=None)
     r_fr = fr - design @ coef
