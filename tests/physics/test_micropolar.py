@@ -133,3 +133,22 @@ def test_bad_solve_input_is_an_input_error(kw, key):
     with pytest.raises(InputError) as exc:
         mp.solve(mp.Material(T=300.0, **PAPER), **args)
     assert exc.value.key == key
+
+
+def test_continuation_from_a_previous_profile_and_the_spin_balance():
+    """Starting from a coarse solution converges to the same profile in fewer steps; on the smooth
+    base no couple stress leaves the layer, so the antisymmetric stress integrates to zero:
+    int w (u'/2 + omega) dy = 0 (the discrete spin rows sum to it exactly)."""
+    m = mp.Material(T=299.4, **PAPER)
+    coarse = mp.solve(m, H, THETA, base="smooth", slip_length=2.0, cells=300)
+    cold = mp.solve(m, H, THETA, base="smooth", slip_length=2.0, cells=1200)
+    warm = mp.solve(m, H, THETA, base="smooth", slip_length=2.0, cells=1200, initial=coarse)
+    assert np.allclose(warm.u, cold.u, rtol=0, atol=1e-10 * cold.u[-1])
+    assert warm.iterations < cold.iterations
+    dy = cold.y[1]
+    du = np.gradient(cold.u, dy, edge_order=2)
+    src = cold.w * (0.5 * du + cold.omega)
+    weights = np.full(cold.y.size, dy)
+    weights[[0, -1]] = 0.5 * dy
+    scale = np.sum(np.abs(src) * weights)
+    assert abs(np.sum(src * weights)) < 1e-9 * scale
