@@ -41,3 +41,9 @@ rule all:
 
 # Every output, whatever the scene and study names, stays under results/ (logs under logs/).
 _one_line(check_outputs_inside, all_targets() + [f"logs/{s}/x.log" for s in SCENES] + [f"results/{s}/benchmarks/x.tsv" for s in SCENES])
+
+
+onsuccess:
+    # the last line on screen says where the result is
+    if report_targets() and Path(REPORT_HTML).is_file():
+        print(f"dfpipe: study report {Path(REPORT_HTML).resolve()}")

@@ -43,3 +43,9 @@ properties:
     properties:
       enabled: {type: boolean, default: true, description: "write results/<study>/report.html"}
       benchmarks_dir: {type: string, default: benchmarks/results, description: "folder of benchmark tables to include"}
+      benchmarks:
+        enum: [summary, full, none]
+        default: summary
+        description: >-
+          How the solvers' validation appears: summary (a table with one row per solver in the report, the full
+          benchmark pages in validation.html beside it), full (every benchmark page in the report itself), none

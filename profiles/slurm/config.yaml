@@ -54,6 +54,8 @@ set-threads:
   ensemble_table: 1
   ensemble_member: 1
   ensemble_aggregate: 1
+  calibrate_point: 1
+  calibrate: 2         # the refining job: up to max_evaluations runouts in series, 2 threads each
 set-resources:
   terrain: {mem_mb: 1000, runtime: "10 * attempt"}
   runout: {mem_mb: 1000, runtime: "30 * attempt"}
@@ -63,6 +65,10 @@ set-resources:
   compile_kernels: {mem_mb: 2000, runtime: "20 * attempt"}
   # one Furue member: 47-48 s cpu at its 10 m grid (benchmarks/results/ensemble_furue.md)
   ensemble_member: {mem_mb: 1000, runtime: "10 * attempt", group_lanes: 1}
+  # one scan point is one runout, like an ensemble member; the refining job runs the bounded
+  # refinement (max_evaluations, default 40) in series, a few minutes each: 40 x 7 min at most
+  calibrate_point: {mem_mb: 1000, runtime: "10 * attempt", group_lanes: 1}
+  calibrate: {mem_mb: 2000, runtime: "300 * attempt"}
 
 # Reservoir cases are short (seconds to minutes each): batch them, 27 to a Slurm job (a third of the
 # 81-case design of config/full_study.yaml). Inside a Slurm job the plugin's job step runs a group's
@@ -73,9 +79,11 @@ set-resources:
 groups:
   reservoir_case: reservoir
   ensemble_member: ensemble   # runout ensemble members, 16 to a Slurm job run in series
+  calibrate_point: calibration  # calibration scan points, 16 to a Slurm job run in series
 group-components:
   reservoir: 27
   ensemble: 16
+  calibration: 16
 resources:
   group_lanes: 1
 set-resource-scopes:

@@ -103,16 +103,33 @@ def build_parser() -> argparse.ArgumentParser:
 def add_common(p: argparse.ArgumentParser) -> None:
     """Options every stage takes: threads and logging."""
     p.add_argument("--threads", type=positive_int, default=None, help="numba threads (default: all cores)")
-    p.add_argument("--log", default=None, help="also write the log to this file")
+    p.add_argument("--log", default=None,
+                   help="write the full log to this file (appended); the terminal then shows only the one-line "
+                        "progress reports, warnings and errors")
     p.add_argument("-q", "--quiet", action="store_true", help="only warnings and errors")
+
+
+PROGRESS = "dfpipe.progress"  # the loggers of one-line progress reports (dfpipe.progress.<stage>)
+
+
+class TerminalFilter(logging.Filter):
+    """With ``--log FILE`` the terminal shows the progress lines, warnings and errors only; the file
+    keeps the full record. Records with ``file_only`` (the traceback of a crash) go to the file alone."""
+
+    def filter(self, record: logging.LogRecord) -> bool:
+        if getattr(record, "file_only", False):
+            return False
+        return record.levelno >= logging.WARNING or record.name.startswith(PROGRESS)
 
 
 def setup_runtime(args) -> None:
     from dfpipe.runtime import check_environment
 
     check_environment()
-    handlers: list[logging.Handler] = [logging.StreamHandler(sys.stderr)]
+    terminal = logging.StreamHandler(sys.stderr)
+    handlers: list[logging.Handler] = [terminal]
     if getattr(args, "log", None):
+        terminal.addFilter(TerminalFilter())
         handlers.append(logging.FileHandler(args.log, mode="a", encoding="utf-8"))
     logging.basicConfig(
         level=logging.WARNING if getattr(args, "quiet", False) else logging.INFO,
@@ -149,6 +166,16 @@ def _install_signal_handlers() -> dict:
     return old
 
 
+def _fail(command: str, text: str, status: int) -> int:
+    """The one-line error on stderr, and in the log file too (the terminal may be Snakemake's)."""
+    print(f"dfpipe {command}: {text}", file=sys.stderr)
+    for h in logging.getLogger().handlers:
+        if isinstance(h, logging.FileHandler):
+            h.handle(logging.makeLogRecord({"name": "dfpipe", "levelno": logging.ERROR, "levelname": "ERROR",
+                                            "msg": f"exit {status}: {text}"}))
+    return status
+
+
 def main(argv: list[str] | None = None) -> int:
     parser = build_parser()
     try:
@@ -170,33 +197,28 @@ def main(argv: list[str] | None = None) -> int:
         with publish_set():  # all of a stage's outputs, or none of them
             return int(args.func(args) or 0)
     except InputError as exc:
-        print(f"dfpipe {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_INPUT
+        return _fail(args.command, f"error: {exc}", EXIT_INPUT)
     except SolverError as exc:
-        print(f"dfpipe {args.command}: solver stopped: {exc}", file=sys.stderr)
-        return EXIT_SOLVER
+        return _fail(args.command, f"solver stopped: {exc}", EXIT_SOLVER)
     except MemoryError:  # the size guards (dfpipe.limits) priced the input below the limit
         from dfpipe.limits import ENV
 
-        print(f"dfpipe {args.command}: solver stopped: out of memory (the input's estimate was within "
-              f"{ENV}; set it to the memory this job really has)", file=sys.stderr)
-        return EXIT_SOLVER
+        return _fail(args.command, f"solver stopped: out of memory (the input's estimate was within {ENV}; set it "
+                     "to the memory this job really has)", EXIT_SOLVER)
     except OutputError as exc:
-        print(f"dfpipe {args.command}: error: {exc}", file=sys.stderr)
-        return EXIT_IO
+        return _fail(args.command, f"error: {exc}", EXIT_IO)
     except Exception as exc:
         if not is_write_error(exc):
+            if any(isinstance(h, logging.FileHandler) for h in logging.getLogger().handlers):
+                logging.getLogger("dfpipe").exception("unexpected error", extra={"file_only": True})
             raise
         name = getattr(exc, "filename", None)
         reason = " ".join((getattr(exc, "strerror", None) or str(exc) or type(exc).__name__).split())
-        print(f"dfpipe {args.command}: error: {f'{name}: ' if name else ''}{reason}", file=sys.stderr)
-        return EXIT_IO
+        return _fail(args.command, f"error: {f'{name}: ' if name else ''}{reason}", EXIT_IO)
     except KeyboardInterrupt:
-        print(f"dfpipe {args.command}: interrupted (SIGINT); no output written", file=sys.stderr)
-        return 128 + signal.SIGINT
+        return _fail(args.command, "interrupted (SIGINT); no output written", 128 + signal.SIGINT)
     except Stopped as exc:
-        print(f"dfpipe {args.command}: {exc}; no output written", file=sys.stderr)
-        return 128 + exc.signum
+        return _fail(args.command, f"{exc}; no output written", 128 + exc.signum)
     finally:
         for sig, handler in old_handlers.items():
             try:

@@ -278,8 +278,10 @@ def _file_lock(path: str):
 
 
 # -- dispatcher -------------------------------------------------------------------------------
-_stats = {"compiled": 0, "loaded": 0, "compile_s": 0.0, "load_s": 0.0, "depth": 0}
-_reported = {"compiled": 0, "loaded": 0, "compile_s": 0.0, "load_s": 0.0}
+# wait_s: time spent waiting for the cache lock held by another process compiling the same kernels
+# (a kernel that process wrote is then "loaded" here; the wait is not load time)
+_stats = {"compiled": 0, "loaded": 0, "compile_s": 0.0, "load_s": 0.0, "wait_s": 0.0, "depth": 0}
+_reported = {"compiled": 0, "loaded": 0, "compile_s": 0.0, "load_s": 0.0, "wait_s": 0.0}
 _announced: list[str] = []
 
 
@@ -344,7 +346,12 @@ class Kernel(CPUDispatcher):
             misses, hits = sum(self._cache_misses.values()), sum(self._cache_hits.values())
             _stats["depth"] += 1
             try:
+                t_wait = time.perf_counter()
                 with _file_lock(lock) if lock else contextlib.nullcontext():
+                    waited = time.perf_counter() - t_wait
+                    _stats["wait_s"] += waited
+                    if outer:
+                        t0 += waited
                     return super().compile(sig)
             finally:
                 _stats["depth"] -= 1
@@ -423,7 +430,7 @@ def kernels() -> list[Kernel]:
 
 def statistics() -> dict:
     """Kernels compiled / loaded from the cache in this process, and the seconds each took."""
-    return {k: _stats[k] for k in ("compiled", "loaded", "compile_s", "load_s")}
+    return {k: _stats[k] for k in ("compiled", "loaded", "compile_s", "load_s", "wait_s")}
 
 
 def process_seconds() -> float | None:
@@ -458,6 +465,9 @@ def kernel_report(what: str = "first time step") -> str:
         msg = f"{d['loaded']} numba kernels loaded from the cache in {d['load_s']:.2f} s"
     else:
         msg = "no numba kernel compiled or loaded"
+    if d["wait_s"] >= 0.5:
+        msg += (f"; waited {d['wait_s']:.1f} s for another process compiling the same kernels into the cache "
+                "(what it wrote counts as loaded here)")
     age = process_seconds()
     if what:
         msg = f"{what} done" + (f" {age:.2f} s after process start" if age is not None else "") + f"; {msg}"

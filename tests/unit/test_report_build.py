@@ -227,7 +227,8 @@ def make_study(root: Path) -> Path:
     config = root / "study.yaml"
     config.write_text(yaml.safe_dump({"study": "test study", "scenes": ["demo", "bare"],
                                       "scene_dir": str(root / "scenes"),
-                                      "report": {"enabled": True, "benchmarks_dir": str(bench)}}))
+                                      "report": {"enabled": True, "benchmarks_dir": str(bench),
+                                                 "benchmarks": "full"}}))
     return config
 
 
@@ -364,7 +365,7 @@ def test_empty_study_builds_with_everything_absent(tmp_path):
     p = SectionParser()
     p.feed(out.read_text())
     assert info["figures"] == 0
-    assert {"nothing-terrain", "nothing-capture", "rheology", "benchmarks"} <= p.absent
+    assert {"nothing-terrain", "nothing-capture", "rheology", "validation"} <= p.absent
 
 
 def corrupt_copy(built, tmp_path, relative: str, content: bytes | None = None):

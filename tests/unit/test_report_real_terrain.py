@@ -82,7 +82,8 @@ def furue_report(tmp_path_factory):
     config = root / "study.yaml"
     config.write_text(yaml.safe_dump({"study": "furue real-terrain report test", "scenes": ["furue"],
                                       "scene_dir": str(root / "scenes"),
-                                      "report": {"benchmarks_dir": str(REPO / "benchmarks" / "results")}}))
+                                      "report": {"benchmarks_dir": str(REPO / "benchmarks" / "results"),
+                                                 "benchmarks": "full"}}))
     layout.PROBLEMS.clear()
     out = root / "results" / "report.html"
     build_report([config], root / "results", out, root / "figures")

@@ -76,7 +76,7 @@ rule calibrate_point:
     shell:
         "{params.py:q} -m dfpipe calibrate {input.calibration:q} --scene {input.scene:q}"
         " --terrain {input.terrain:q} --scan-point {params.index:q} -o {output:q} --threads {threads:q}"
-        " > {log:q} 2>&1"
+        " --log {log:q} >> {log:q}"
 
 
 rule calibrate:
@@ -105,7 +105,7 @@ rule calibrate:
     shell:
         "{params.py:q} -m dfpipe calibrate {input.calibration:q} --scene {input.scene:q}"
         " --terrain {input.terrain:q} --scan-results {input.points:q} -o {output.result:q}"
-        " --table {output.table:q} --threads {threads:q} > {log:q} 2>&1"
+        " --table {output.table:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def calibrate_targets():

@@ -66,7 +66,7 @@ if CAPTURE:
             plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
         shell:
             "{params.py:q} -m dfpipe surrogate fit {input.cases:q} {params.config:q} -o {output.surfaces:q}"
-            " --plots {params.plots:q} > {log:q} 2>&1"
+            " --plots {params.plots:q} --log {log:q} >> {log:q}"
 
     rule capture:
         input:
@@ -94,7 +94,7 @@ if CAPTURE:
             plots=lambda wildcards: CAPTURE_PLOTS.format(scene=wildcards.scene),
         shell:
             "{params.py:q} -m dfpipe surrogate capture {input.surfaces:q} {params.parameters:q} {params.config:q}"
-            " -o {output.capture:q} --summary {output.summary:q} --plots {params.plots:q} > {log:q} 2>&1"
+            " -o {output.capture:q} --summary {output.summary:q} --plots {params.plots:q} --log {log:q} >> {log:q}"
 
 
 def capture_targets():

@@ -51,4 +51,4 @@ rule compile_kernels:
         versions=_kernel_versions(),
     shell:
         "{params.py:q} -m dfpipe compile --solver {wildcards.solver:q} --marker {output:q} --threads {threads:q}"
-        " > {log:q} 2>&1"
+        " --log {log:q} >> {log:q}"

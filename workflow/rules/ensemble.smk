@@ -70,7 +70,7 @@ rule ensemble_table:
         blocks=scene_blocks("ensemble"),
         members=ensemble_table_digest,
     shell:
-        "{params.py:q} -m dfpipe ensemble sample {input.scene:q} {params.samples:q} -o {output:q} > {log:q} 2>&1"
+        "{params.py:q} -m dfpipe ensemble sample {input.scene:q} {params.samples:q} -o {output:q} --log {log:q} >> {log:q}"
 
 
 rule ensemble_member:
@@ -98,7 +98,7 @@ rule ensemble_member:
     shell:
         "{params.py:q} -m dfpipe ensemble member {input.scene:q} --terrain {input.terrain:q}"
         " --member {wildcards.member:q} --table {input.table:q} -o {output.member:q}"
-        " --peak-files {params.peaks:q} --threads {threads:q} > {log:q} 2>&1"
+        " --peak-files {params.peaks:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 rule ensemble_aggregate:
@@ -120,7 +120,7 @@ rule ensemble_aggregate:
         blocks=scene_blocks("ensemble"),
     shell:
         "{params.py:q} -m dfpipe ensemble aggregate {input.scene:q} {input.members:q} -o {output.ensemble:q}"
-        " --maps {output.maps:q} --table {output.runs:q} --threads {threads:q} > {log:q} 2>&1"
+        " --maps {output.maps:q} --table {output.runs:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def ensemble_targets():

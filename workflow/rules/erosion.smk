@@ -17,7 +17,7 @@ rule erosion_budget:
         blocks=scene_blocks("erosion"),
     shell:
         "{params.py:q} -m dfpipe erosion {input.scene:q} --terrain {input.terrain:q} --runout {input.runout:q}"
-        " -o {output.budget:q} --bed-map {output.bed:q} --threads {threads:q} > {log:q} 2>&1"
+        " -o {output.budget:q} --bed-map {output.bed:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def erosion_targets():

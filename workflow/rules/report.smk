@@ -29,6 +29,8 @@ rule report:
     output:
         html=kept_on_failure(report(REPORT_HTML, caption="../report/report.rst", category="Study report")),
         figures=kept_on_failure(directory(REPORT_FIGURES)),
+        **({"validation": kept_on_failure(f"{STUDY_DIR}/validation.html")}
+           if config["report"]["benchmarks"] == "summary" else {}),
     log:
         f"logs/{STUDY}/report.log",
     threads: 1
@@ -37,7 +39,7 @@ rule report:
         config=lambda wildcards: [w for f in _study_config_files() for w in ("--config", f)],
     shell:
         "{params.py:q} -m dfpipe report {params.config:q} --results results -o {output.html:q}"
-        " --figures {output.figures:q} > {log:q} 2>&1"
+        " --figures {output.figures:q} --log {log:q} >> {log:q}"
 
 
 def report_targets():

@@ -44,7 +44,7 @@ rule reservoir_case:
     shell:
         "{params.py:q} -m dfpipe reservoir {input.scene:q} --tau-B {wildcards.tau:q} --eta-B {wildcards.eta:q}"
         " --slope-deg {wildcards.theta:q} --water-level {wildcards.h:q} {params.inflow:q}"
-        " -o {output.nc:q} --png {output.png:q} --threads {threads:q} > {log:q} 2>&1"
+        " -o {output.nc:q} --png {output.png:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def reservoir_targets():

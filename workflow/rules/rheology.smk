@@ -59,7 +59,7 @@ if RHEOLOGY:
             outdir=RHEOLOGY_DIR,
         shell:
             "{params.py:q} -m dfpipe rheology {params.config:q} --data {input.data:q} -o {params.outdir:q}"
-            " --threads {threads:q} > {log:q} 2>&1"
+            " --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def rheology_targets():

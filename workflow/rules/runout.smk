@@ -30,7 +30,7 @@ rule runout:
         maps="results/{scene}/maps",
     shell:
         "{params.py:q} -m dfpipe runout {input.scene:q} --terrain {input.terrain:q} -o {output.runout:q}"
-        " --maps {params.maps:q} --threads {threads:q} > {log:q} 2>&1"
+        " --maps {params.maps:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def runout_targets():

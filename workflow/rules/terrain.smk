@@ -13,7 +13,7 @@ rule terrain:
         py=PY,
         blocks=scene_blocks("terrain"),
     shell:
-        "{params.py:q} -m dfpipe terrain {input.scene:q} -o {output:q} --threads {threads:q} > {log:q} 2>&1"
+        "{params.py:q} -m dfpipe terrain {input.scene:q} -o {output:q} --threads {threads:q} --log {log:q} >> {log:q}"
 
 
 def terrain_targets():

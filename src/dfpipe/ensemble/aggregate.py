@@ -239,7 +239,19 @@ class Accumulator:
             arrival_bin_width_s=self.ranges["arrival_time"][1],
             standard_error="sqrt(p (1 - p) / N) per cell; max_standard_error attribute: its largest value per map",
         )
+        cut = cut_short(self.rows)
+        ds.attrs["members_cut_short"] = len(cut)
+        ds.attrs["members_cut_short_names"] = " ".join(cut)
         return ds
+
+
+CUT_SHORT = "end_time"  # the runout's stop_reason of a run that reached its end time still moving
+
+
+def cut_short(rows: list[dict]) -> list[str]:
+    """Members whose runout reached runout.time.end_time before the flow came to rest: their peak
+    maps and footprint are of a flow cut short."""
+    return [str(r["member"]) for r in rows if r.get("stop_reason") == CUT_SHORT]
 
 
 def aggregate(block: dict, member_files: list[str], progress=None) -> tuple[xr.Dataset, list[dict], str | None]:

@@ -94,7 +94,8 @@ def run(args: argparse.Namespace) -> int:
         samples = None if args.table else _samples(scene, args.parameters)[0]
         index = member_index(args.member) if not args.member.isdigit() else int(args.member)
         terrain = read_netcdf(args.terrain)
-        ds = run_member(scene, terrain, index, samples, terrain_file=args.terrain, progress=log.info,
+        ds = run_member(scene, terrain, index, samples, terrain_file=args.terrain,
+                        progress=logging.getLogger("dfpipe.progress.ensemble").info,
                         table=args.table)
         write_member(ds, args.output, crs_wkt_of(terrain), args.peak_files)
         log.info("member %s: %s at t = %.2f s after %d steps (%.1f s solver time)", ds.attrs["member"],
@@ -105,11 +106,17 @@ def run(args: argparse.Namespace) -> int:
     from dfpipe.io.grid import write_netcdf
 
     block = scene["ensemble"]
-    ds, rows, crs = aggregate(block, list(args.members), progress=log.info)
+    ds, rows, crs = aggregate(block, list(args.members),
+                                progress=logging.getLogger("dfpipe.progress.ensemble").info)
     if args.maps:
         write_maps(ds, block, args.maps, crs)
     if args.table:
         write_table(rows, args.table)
     write_netcdf(ds, args.output, crs, title=f"dfpipe runout ensemble of scene {scene['name']}")
     log.info("%d members aggregated -> %s", ds.attrs["members"], args.output)
+    if ds.attrs["members_cut_short"]:
+        names = ds.attrs["members_cut_short_names"].split()
+        log.warning("%d of %d members reached runout.time.end_time still moving (%s%s): their footprints, and "
+                    "the probability maps they enter, are of flows cut short; raise runout.time.end_time",
+                    len(names), ds.attrs["members"], ", ".join(names[:8]), ", ..." if len(names) > 8 else "")
     return 0

@@ -57,6 +57,9 @@ def run(args) -> int:
     if s["compiled"]:
         log.info("compiled %d numba kernels in %.1f s, loaded %d from the cache; %.1f s in all",
                  s["compiled"], s["compile_s"], s["loaded"], wall)
+    elif s["wait_s"] >= 0.5:  # another job compiled them meanwhile: say so, not "already cached"
+        log.info("%d numba kernels loaded from the cache in %.2f s, after waiting %.1f s for another process that "
+                 "compiled them into it; %.1f s in all", s["loaded"], s["load_s"], s["wait_s"], wall)
     else:
         log.info("all %d numba kernels already cached (loaded in %.2f s); %.1f s in all", s["loaded"], s["load_s"],
                  wall)
@@ -64,6 +67,7 @@ def run(args) -> int:
         summary = {"cache_dir": str(dispatch.cache_root()), "cache_key": dispatch.cache_key(),
                    "solvers": list(solvers), "builds": list(builds), "kernels_compiled": s["compiled"],
                    "kernels_loaded": s["loaded"], "compile_seconds": round(s["compile_s"], 3),
-                   "load_seconds": round(s["load_s"], 3), "wall_seconds": round(wall, 3), "cases": rows}
+                   "load_seconds": round(s["load_s"], 3), "lock_wait_seconds": round(s["wait_s"], 3),
+                   "wall_seconds": round(wall, 3), "cases": rows}
         write_text_atomic(args.marker, yaml.safe_dump(summary, sort_keys=False))
     return 0

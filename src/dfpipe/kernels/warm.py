@@ -154,11 +154,14 @@ def warm(solvers=SOLVERS, builds=BUILDS, log: logging.Logger | None = None) -> l
                     after = dispatch.statistics()
                     row = {"solver": name, "build": build, "seconds": round(time.perf_counter() - t0, 3),
                            "compiled": after["compiled"] - before["compiled"],
-                           "loaded": after["loaded"] - before["loaded"]}
+                           "loaded": after["loaded"] - before["loaded"],
+                           "waited_s": round(after["wait_s"] - before["wait_s"], 3)}
                     rows.append(row)
                     if log:
-                        log.info("%s %s kernels: %d compiled, %d loaded from the cache, %.1f s", name, build,
-                                 row["compiled"], row["loaded"], row["seconds"])
+                        log.info("%s %s kernels: %d compiled, %d loaded from the cache, %.1f s%s", name, build,
+                                 row["compiled"], row["loaded"], row["seconds"],
+                                 f" (of which {row['waited_s']:.1f} s waiting for another process compiling the "
+                                 "same kernels into the cache)" if row["waited_s"] >= 0.5 else "")
         finally:
             for q, lv in zip(quiet, levels):
                 q.setLevel(lv)

@@ -26,11 +26,34 @@ def scene_section(study: Study, scene: str) -> Section:
     return Section(key=f"scene-{slug(scene)}", title=f"Scene {scene}", level=2, notes=notes, children=children)
 
 
+def benchmark_mode(study: Study) -> str:
+    """report.benchmarks: 'summary' (default: one row per solver, full pages in validation.html beside the
+    report), 'full' (every benchmark page in the report) or 'none'."""
+    return str((study.config.get("report") or {}).get("benchmarks", "summary"))
+
+
 def sections_of(study: Study) -> list[Section]:
     sections = [summary.build(study)] + [scene_section(study, scene) for scene in study.scenes]
-    sections += [rheology.build(study), benchmarks.build(study)]
+    sections.append(rheology.build(study))
+    mode = benchmark_mode(study)
+    if mode == "full":
+        sections.append(benchmarks.build(study))
+    elif mode == "summary":
+        sections.append(benchmarks.summary(study))
     sections.append(provenance.build(study, []))
     return sections
+
+
+def validation_page(study: Study, output: Path, figures_dir: Path) -> int:
+    """The full benchmark pages beside a report that shows only the validation summary; its figure count."""
+    section = benchmarks.build(study)
+    page = html.render(f"{study.title}: validation of the solvers", [section])
+    figs = [f for s in section.walk() for f in s.figures]
+    for f in figs:
+        with atomic_path(figures_dir / f.name) as tmp:
+            tmp.write_bytes(f.png)
+    write_text_atomic(output.with_name(benchmarks.VALIDATION_PAGE), page)
+    return len(figs)
 
 
 def build_report(config_files: list[str | Path], results: str | Path, output: str | Path,
@@ -50,7 +73,9 @@ def build_report(config_files: list[str | Path], results: str | Path, output: st
         with atomic_path(figures_dir / f.name) as tmp:
             tmp.write_bytes(f.png)
     write_text_atomic(output, page)  # atomic_path gives 0666 less the umask: a report is meant to be shared
+    validation_figures = validation_page(study, output, figures_dir) if benchmark_mode(study) == "summary" else 0
     missing = [s.key for s in all_sections if s.absent]
-    log.info("report %s: %d figures in %s, %d sections not part of this study", output, len(figs), figures_dir,
-             len(missing))
-    return {"figures": len(figs), "absent": missing, "bytes": len(page)}
+    log.info("report %s: %d figures in %s, %d sections not part of this study%s", output, len(figs), figures_dir,
+             len(missing), f"; validation pages in {output.with_name(benchmarks.VALIDATION_PAGE)} "
+             f"({validation_figures} figures)" if benchmark_mode(study) == "summary" else "")
+    return {"figures": len(figs), "absent": missing, "bytes": len(page), "validation_figures": validation_figures}

@@ -44,6 +44,7 @@ class Section:
     preformatted: list[tuple[str, str]] = field(default_factory=list)  # (caption, text)
     absent: str | None = None  # why the section is not part of this study
     children: list["Section"] = field(default_factory=list)
+    links: list[tuple[str, str]] = field(default_factory=list)  # (relative file beside the report, text)
 
     def walk(self):
         yield self
@@ -115,6 +116,8 @@ def section_html(s: Section) -> str:
         parts.append(f'<p class="absent-note">Not part of this study: {html.escape(s.absent)}</p>')
     for note in s.notes:
         parts.append(f"<p>{html.escape(note)}</p>")
+    for href, text in s.links:  # files written beside the report, never another site
+        parts.append(f'<p class="link"><a href="{html.escape(href)}">{html.escape(text)}</a></p>')
     parts += [figure_html(f) for f in s.figures]
     parts += [table_html(t) for t in s.tables]
     for caption, text in s.preformatted:
@@ -149,6 +152,11 @@ table.data th{background:#eef}section.absent>h3,section.absent>h2,section.absent
 nav li.sub{margin-left:1.5em}.scroll{overflow-x:auto;max-width:100%}
 p,figcaption,li,summary{overflow-wrap:anywhere}table.data td,table.data caption{overflow-wrap:break-word}
 table.data td.text{text-align:left}
+@page{size:A4;margin:14mm}
+@media print{body{max-width:none;margin:0;font-size:10pt}nav{display:none}.scroll{overflow:visible}
+table.data{font-size:7pt;page-break-inside:auto}tr,figure{page-break-inside:avoid}
+h2{page-break-before:auto;page-break-after:avoid}img{max-height:24cm;border:none}
+details>summary{list-style:none}details{display:block}}
 """
 
 

@@ -26,6 +26,7 @@ if TYPE_CHECKING:  # imported in _dataset, after the run: it costs about 0.7 s o
 GRAVITY = 9.81  # m s-2, as the solver's default Settings.gravity
 
 log = logging.getLogger("dfpipe.reservoir")
+progress = logging.getLogger("dfpipe.progress.reservoir")  # one-line reports the terminal shows too
 
 T, S, P = ("time",), (), ("snapshot", "particle")
 # case.nc: every variable, its dims, units and long name (written by _dataset, shown in docs/interfaces.md)
@@ -338,8 +339,12 @@ def run_case(block: dict, design: Design, hydrograph: Hydrograph | None = None, 
         now = _time.perf_counter()
         if now - last_log > progress_every:
             last_log = now
-            log.info("t=%.3f s step %d: %d particles, dt=%.2e s, CG %d/%d it", m.time, m.counters.steps,
-                     m.pos.shape[0], info.dt, info.pressure_iterations, info.viscosity_iterations)
+            elapsed = now - wall0
+            eta = elapsed * (t_end - m.time) / m.time if m.time > 0 else float("nan")
+            progress.info("t=%.3f / %.3f s  step %d  %d particles  dt=%.2e s  CG %d/%d it  %.3g particle-steps/s  "
+                          "ETA %.0f s", m.time, t_end, m.counters.steps, m.pos.shape[0], info.dt,
+                          info.pressure_iterations, info.viscosity_iterations,
+                          m.counters.particle_steps / max(elapsed, 1e-9), eta)
     probes.maybe_output(m, force=True)
     wall = _time.perf_counter() - wall0
     if dispatch.unreported():

@@ -36,8 +36,8 @@ def run(args) -> int:
     scene = load_scene(args.scene)
     terrain = read_fields(args.terrain)  # netCDF4 alone: xarray is imported after the run, for writing
     check_built_for(terrain, scene, args.terrain)
-    result = simulate(terrain, scene, progress=log.info, snapshots=bool(args.particles),
-                      terrain_file=args.terrain)
+    result = simulate(terrain, scene, progress=logging.getLogger("dfpipe.progress.runout").info,
+                      snapshots=bool(args.particles), terrain_file=args.terrain)
     ds = result.dataset
     if DIGEST_ATTR in terrain.attrs:  # the terrain's record travels on: the reservoir checks its --inflow
         ds.attrs[SCENE_ATTR], ds.attrs[DIGEST_ATTR] = terrain.attrs[SCENE_ATTR], terrain.attrs[DIGEST_ATTR]
@@ -55,4 +55,7 @@ def run(args) -> int:
     log.info("stopped (%s) at t = %.2f s after %d steps; volume %.6g -> %.6g m3, eroded %.6g m3, outflow %.6g m3",
              ds.attrs["stop_reason"], float(ds["time"][-1]), ds.attrs["steps"], v0,
              float(ds["flow_volume"][-1]), float(ds["eroded_volume"][-1]), float(ds["outflow_volume"][-1]))
+    if ds.attrs["stop_reason"] == "end_time" and scene["runout"]["stop_at_rest"]["enabled"]:
+        log.warning("the flow was still moving at runout.time.end_time = %g s: its peak maps, reach and deposit "
+                    "are of a flow cut short; raise runout.time.end_time", float(ds["time"][-1]))
     return 0

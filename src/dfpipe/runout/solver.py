@@ -509,10 +509,15 @@ class Runout:
     def _log(self, final: bool = False) -> None:
         if self.progress is not None:
             sv, n = self.buf.state, self.n
-            self.progress(f"t={self.t:8.2f} s  steps={self.step:7d}  dt={self.dt:.2e} s  particles={n:8d}  "
-                          f"volume={float(sv[VOL, :n].sum()):.6g} m3  eroded={float(self.eroded.sum()):.6g} m3  "
-                          f"outflow={self.outflow:.6g} m3  wall={_time.perf_counter() - self.t_wall0:.1f} s"
-                          + ("  (done)" if final else ""))
+            wall = _time.perf_counter() - self.t_wall0
+            t_end = float(self.out_times[-1]) if len(self.out_times) else self.t
+            rate = self.loop_psteps / max(wall, 1e-9)
+            # the time left at the rate so far (an upper bound when the flow comes to rest before t_end)
+            eta = "" if final or self.t <= 0 else f"  ETA {wall * max(t_end - self.t, 0.0) / self.t:.0f} s"
+            self.progress(f"t={self.t:8.2f} / {t_end:g} s  steps={self.step:7d}  dt={self.dt:.2e} s  "
+                          f"particles={n:8d}  volume={float(sv[VOL, :n].sum()):.6g} m3  "
+                          f"eroded={float(self.eroded.sum()):.6g} m3  outflow={self.outflow:.6g} m3  "
+                          f"{rate:.3g} particle-steps/s  wall={wall:.1f} s{eta}" + ("  (done)" if final else ""))
 
     def _finish(self):
         t_end_loop = _time.perf_counter()

@@ -50,6 +50,49 @@ def build(study: Study) -> Section:
     return section
 
 
+# Which solver a benchmark table measures, from its file name (benchmarks/<solver>_*.csv).
+SOLVERS = (("terrain", "terrain ingestion"), ("runout", "runout (shallow-water SPH)"),
+           ("reservoir", "reservoir (MPS)"), ("rheology", "rheology fits"), ("capture", "capture rates"),
+           ("surrogate", "response surfaces"), ("ensemble", "ensembles"), ("calibrat", "calibration"),
+           ("granular", "granular incline (micropolar, DEM)"), ("dem", "DEM engine"), ("sediment", "sediment transport"),
+           ("startup", "start-up and kernels"), ("peer", "peers side by side"))
+VALIDATION_PAGE = "validation.html"
+
+
+def solver_of(stem: str) -> str:
+    for prefix, name in SOLVERS:
+        if stem.startswith(prefix):
+            return name
+    return "other"
+
+
+def summary(study: Study, page: str = VALIDATION_PAGE) -> Section:
+    """The validation summary of a client report: one row per solver (its benchmark tables, what they
+    check, and where the full pages are), instead of every benchmark page."""
+    from dfpipe.report.html import Table
+
+    folder = study.benchmarks_dir
+    key, title = "validation", "Validation summary"
+    tables = sorted(folder.glob("*.csv")) if folder.is_dir() else []
+    if not tables:
+        return absent(key, title, f"no benchmark tables (*.csv) in {folder}", level=2)
+    by_solver: dict[str, list[Path]] = {}
+    for path in tables:
+        by_solver.setdefault(solver_of(path.stem), []).append(path)
+    rows = []
+    for solver, paths in by_solver.items():
+        checks = [(header_of(p) or [p.stem])[0] for p in paths]
+        rows.append([solver, len(paths), "; ".join(checks)[:400], ", ".join(p.stem for p in paths)[:300]])
+    section = Section(key=key, title=title, level=2, notes=[
+        f"Each solver is checked against independent references (analytic solutions, published experiments, "
+        f"conservation laws, peer codes) by the scripts in benchmarks/; their full pages, with error against run "
+        f"time, are in {page} beside this report (report.benchmarks: full puts them here)."])
+    section.tables.append(Table("Benchmarks per solver", ["solver", "tables", "what they check", "tables (names)"],
+                                rows))
+    section.links = [(page, "full validation pages")]
+    return section
+
+
 def git_source(path: Path) -> tuple[str, str] | None:
     """(commit, date) of the last commit that changed ``path``, with a mark where the file has changed since;
     None outside a git checkout or for a file never committed."""

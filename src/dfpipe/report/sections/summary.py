@@ -16,6 +16,9 @@ def build(study: Study) -> Section:
     section = Section(key="summary", title="Key results", level=2)
     runout_rows, surface_rows, capture_rows, findings = [], [], [], []
     for scene in study.scenes:
+        findings += [f"{scene}: {w}" for w in runout_warnings(study, scene)]
+        findings += [f"{scene}: {w}" for w in ensemble_headlines(study, scene)]
+        findings += [f"{scene}: {w}" for w in reservoir_warnings(study, scene)]
         runout_rows += runout_row(study, scene)
         surface_rows += surface_rows_of(study, scene)
         rows, finding, cautions = capture_rows_of(study, scene)
@@ -57,6 +60,67 @@ def runout_row(study: Study, scene: str) -> list[list]:
 
     return [[scene, largest("peak_flow_thickness"), largest("peak_speed"), last("eroded_volume"),
              last("outflow_volume"), ds.attrs.get("stop_reason", "")]]
+
+
+def runout_warnings(study: Study, scene: str) -> list[str]:
+    """A deterministic run cut short at its end time, and gauges the flow never reached."""
+    path = study.runout(scene)
+    if not path.is_file():
+        return []
+    ds = study.dataset(path)
+    out = []
+    if ds.attrs.get("stop_reason") == "end_time":
+        out.append(f"warning — the runout was still moving at its end time ({float(ds['time'].values[-1]):g} s): "
+                   "peak maps, reach and deposit are of a flow cut short (raise runout.time.end_time)")
+    if "gauge_discharge" in ds.variables and "gauge" in ds.coords:
+        q = np.nan_to_num(np.asarray(ds["gauge_discharge"].values, dtype=float))
+        never = [str(g) for g, row in zip(ds["gauge"].values, q) if not np.any(np.abs(row) > 0)]
+        if never:
+            out.append(f"warning — the flow never reached gauge{'s' if len(never) > 1 else ''} {', '.join(never)}")
+    return out
+
+
+def reservoir_warnings(study: Study, scene: str) -> list[str]:
+    """The reservoir cases' values marked unconverged, as the reservoir section judges them."""
+    from dfpipe.report.sections.reservoir import discretisation_note
+
+    paths = study.reservoir_cases(scene)
+    if not paths:
+        return []
+    note = discretisation_note([study.dataset(p) for p in paths])
+    if "; unconverged:" not in note:
+        return []
+    return [f"warning — the reservoir values of {len(paths)} case{'s' if len(paths) > 1 else ''} (loads, overflow, "
+            "capture rates) are unconverged: their discretisation error or run-to-run scatter exceeds the "
+            "resolution rule (see the reservoir section)"]
+
+
+def ensemble_headlines(study: Study, scene: str) -> list[str]:
+    """Members cut short, and per probability map the area where at least half the members exceed it."""
+    path = study.scene_dir(scene) / "ensemble" / "ensemble.nc"
+    if not path.is_file():
+        return []
+    ds = study.dataset(path)
+    n = int(ds.attrs.get("members", 0))
+    out = []
+    cut = int(ds.attrs.get("members_cut_short", 0))
+    if cut:
+        out.append(f"warning — {cut} of {n} ensemble members reached their end time still moving "
+                   f"({ds.attrs.get('members_cut_short_names', '')}): the probability maps include flows cut short")
+    cell = abs(float(ds["x"].values[1] - ds["x"].values[0])) * abs(float(ds["y"].values[1] - ds["y"].values[0]))
+    for var in ("probability_peak_flow_thickness", "probability_peak_pressure"):
+        if var not in ds.variables:
+            continue
+        dim = ds[var].dims[0]
+        for k, t in enumerate(ds[dim].values):
+            p = np.nan_to_num(np.asarray(ds[var].values[k], dtype=float))
+            if p.max() <= 0:
+                continue
+            quantity = var.removeprefix("probability_").replace("_", " ")
+            out.append(f"ensemble of {n}: P[{quantity} > {t:g} {ds[dim].attrs.get('units', '')}] >= 50 % over "
+                       f"{float((p >= 0.5).sum()) * cell:.4g} m2 and > 0 over {float((p > 0).sum()) * cell:.4g} m2 "
+                       f"(largest {p.max():.2f})")
+    return out
 
 
 def equation(m: dict) -> str:
