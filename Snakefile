@@ -17,6 +17,7 @@ include: "workflow/rules/rheology.smk"
 include: "workflow/rules/reservoir.smk"
 include: "workflow/rules/capture.smk"
 include: "workflow/rules/ensemble.smk"
+include: "workflow/rules/resolution.smk"
 include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/report.smk"
 
@@ -24,7 +25,7 @@ include: "workflow/rules/report.smk"
 def stage_targets():
     """The targets of every stage the report reads (each .smk defines its <stage>_targets())."""
     return (terrain_targets() + runout_targets() + erosion_targets() + rheology_targets()
-            + reservoir_targets() + capture_targets() + ensemble_targets())
+            + reservoir_targets() + capture_targets() + ensemble_targets() + resolution_targets())
 
 
 def all_targets():

@@ -8,6 +8,7 @@ study: dfpipe full study (reservoir abstract, 81-point design)
 scenes:
   - reservoir_lab
 scene_dir: config/scenes
+resolution_check: true  # the runout at half the cell size and particle spacing (docs/runout.md)
 rheology:  # as in config/config.yaml: the Atami example viscometer data
   data: resources/rheology/atami_synthetic_viscometer.csv
   geometry: {bob_radius_mm: 3.947, cup_radius_mm: 11.447, immersed_length_mm: 60.0}

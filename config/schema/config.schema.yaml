@@ -36,6 +36,13 @@ properties:
     $ref: rheology.schema.yaml
   capture:
     $ref: capture.schema.yaml
+  resolution_check:
+    type: boolean
+    default: false
+    description: >-
+      Run the runout resolution check (the scene's resolution_check block, else its defaults: cell size
+      and particle spacing halved, tolerance 0.1) for every scene of the study; a scene's own block
+      with enabled false opts out. Off in the quick default study, on in config/full_study.yaml
   report:
     type: object
     additionalProperties: false

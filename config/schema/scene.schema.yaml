@@ -42,6 +42,39 @@ properties:
     $ref: reservoir.schema.yaml
   ensemble:
     $ref: ensemble.schema.yaml
+  resolution_check:
+    type: object
+    additionalProperties: false
+    description: >
+      Rerun the runout with the terrain cell size and the particle spacing divided by `factor`
+      (rules terrain_refined, runout_refined, resolution_check) and report how far the reach,
+      inundated area, peak thickness, speed and pressure (maps and largest values) and the gauge
+      series move, with both run times (results/<scene>/resolution/check.yaml, docs/runout.md,
+      "Resolution check"). A scene without this block, or with enabled false, runs none of it.
+    properties:
+      enabled:
+        type: boolean
+        default: true
+        description: Run the check (false keeps the block but runs nothing)
+      factor:
+        type: integer
+        minimum: 2
+        maximum: 4
+        default: 2
+        description: Refinement factor of the cell size and the particle spacing (-)
+      tolerance:
+        type: number
+        exclusiveMinimum: 0
+        maximum: 1
+        default: 0.1
+        description: >
+          Largest relative change (-) of each checked value for the coarse run to count as within
+          its resolution limit (e.g. 0.1: reach, area and peaks within 10 %)
+      inundation_thickness:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.05
+        description: Peak flow thickness (m) above which a cell counts as inundated (area and reach)
   calibrate:
     type: object
     additionalProperties: false

@@ -35,6 +35,7 @@ STAGE_BLOCKS: dict[str, tuple[str, ...]] = {
     "erosion": ("name", "erodible_bed"),
     "reservoir": ("name", "reservoir", "-reservoir.footprint"),
     "ensemble": ("name", "ensemble"),
+    "resolution": ("name", "crs", "terrain", "release", "erodible_bed", "gauges", "runout", "resolution_check"),
 }
 
 SCENE_ATTR = "scene"

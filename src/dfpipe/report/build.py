@@ -8,7 +8,8 @@ from pathlib import Path
 from dfpipe.io.atomic import atomic_path, write_text_atomic
 from dfpipe.report import html, provenance
 from dfpipe.report.html import Section, slug
-from dfpipe.report.sections import benchmarks, parameters, reservoir, rheology, runout, summary, surrogate, terrain
+from dfpipe.report.sections import (benchmarks, parameters, reservoir, resolution, rheology, runout, summary,
+                                    surrogate, terrain)
 from dfpipe.report.sections import ensemble as ensemble_section
 from dfpipe.report.study import Study, load
 
@@ -18,7 +19,7 @@ log = logging.getLogger(__name__)
 def scene_section(study: Study, scene: str) -> Section:
     terrain_section, grid = terrain.build(study, scene, runout.wetted_on(study, scene))
     children = [parameters.build(study, scene), terrain_section, *runout.build(study, scene, grid),
-                reservoir.build(study, scene),
+                resolution.build(study, scene), reservoir.build(study, scene),
                 surrogate.surfaces(study, scene), surrogate.capture(study, scene),
                 ensemble_section.build(study, scene, grid)]
     notes = [] if study.scene_file(scene).is_file() else [f"Scene file {study.relative(study.scene_file(scene))} "

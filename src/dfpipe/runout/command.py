@@ -22,6 +22,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("--particles", default=None,
                    help="also write the particles (position, velocity, volume, thickness, depth) at every "
                    "output time to this netCDF (CF point data, docs/runout.md)")
+    p.add_argument("--refine", type=int, default=1, metavar="N",
+                   help="particle spacing divided by N, on a terrain made with `dfpipe terrain --refine N` "
+                        "(the resolution check's finer run; default 1)")
     add_common(p)
     p.set_defaults(func=run, output_files=("output",), output_dirs=("maps",))
 
@@ -34,6 +37,10 @@ def run(args) -> int:
 
     log = logging.getLogger("dfpipe.runout")
     scene = load_scene(args.scene)
+    if args.refine != 1:
+        from dfpipe.resolution.refine import refined
+
+        scene = refined(scene, args.refine)
     terrain = read_fields(args.terrain)  # netCDF4 alone: xarray is imported after the run, for writing
     check_built_for(terrain, scene, args.terrain)
     result = simulate(terrain, scene, progress=logging.getLogger("dfpipe.progress.runout").info,

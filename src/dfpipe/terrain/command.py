@@ -20,6 +20,8 @@ def add_parser(sub) -> None:
     p.add_argument("scene", help="scene YAML file (see docs/scenes.md)")
     p.add_argument("-o", "--output", required=True, help="output netCDF (written atomically)")
     p.add_argument("--geotiff", default=None, help="also write the elevation as GeoTIFF here")
+    p.add_argument("--refine", type=int, default=1, metavar="N",
+                   help="cell size divided by N (the resolution check's finer run; default 1)")
     add_common(p)
     p.set_defaults(func=run, output_files=("output",))
 
@@ -33,6 +35,10 @@ def run(args) -> int:
     log = logging.getLogger("dfpipe.terrain")
     t0 = time.perf_counter()
     scene = load_scene(args.scene)
+    if args.refine != 1:
+        from dfpipe.resolution.refine import refined
+
+        scene = refined(scene, args.refine)
     ds = build_terrain(scene)
     ds.attrs.update(terrain_record(scene))  # later stages refuse this file for another scene
     wkt = ds.attrs.pop("crs_wkt")

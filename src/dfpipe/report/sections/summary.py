@@ -6,6 +6,7 @@ import numpy as np
 
 from dfpipe.report import readers
 from dfpipe.report.html import Section, Table
+from dfpipe.report.sections import resolution
 from dfpipe.report.study import Study
 
 RATE_LABELS = {"capture_rate": "C_cap", "capture_rate_debris": "C_cap^df"}
@@ -19,6 +20,7 @@ def build(study: Study) -> Section:
         findings += [f"{scene}: {w}" for w in runout_warnings(study, scene)]
         findings += [f"{scene}: {w}" for w in ensemble_headlines(study, scene)]
         findings += [f"{scene}: {w}" for w in reservoir_warnings(study, scene)]
+        findings += [f"{scene}: {w}" for w in resolution.key_result(study, scene)]
         runout_rows += runout_row(study, scene)
         surface_rows += surface_rows_of(study, scene)
         rows, finding, cautions = capture_rows_of(study, scene)
