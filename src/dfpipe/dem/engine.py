@@ -141,7 +141,7 @@ class Simulation:
     def _evaluate(self, record: bool):
         kernels.build_cells(self.x, self.n, self.box, self.cut, self.cap, self.grid, self.start, self.items, self.cid)
         kernels.forces(self.x, self.v, self.w, self.f, self.t, self.fext, self.text, self.rad, self.mass, self.inertia,
-                       self.invm, self.gravity, self.n, self.box, self.law, 0.0, self.grid, self.start, self.items,
+                       self.invm, self.gravity, self.n, self.box, self.law, 0.0, self.grid, self.start, self.items, self.cid,
                        self.hist_j, self.hist_xi, self.hist_mr, self.hist_seen, self.steps, self.wall_p, self.wall_n,
                        self.wall_xi, self.wall_mr, self.diag, self.rec if record else self._norec)
 

@@ -6,7 +6,8 @@ Everything here takes arrays and named records and allocates nothing per step; t
 - x, v, w (spin), f, t (torque), fext, text: (n, 3) float64; rad, mass, inertia, invm, invi: (n,);
   a fixed particle has invm = invi = 0 (it keeps its velocity: zero, or a prescribed one, and no spin).
 - Box: per axis a periodic flag and length; a periodic axis keeps positions in [0, L).
-- Contact history: pair (i, j), i < j, lives in one of i's K slots: hist_j[i, s] = j (-1: free),
+- Contact history: pair (i, j), i < j, lives in one of i's K slots (the force pass meets each pair
+  once, from whichever of the two cells is "ahead", and evaluates it in the order i < j): hist_j[i, s] = j (-1: free),
   hist_xi[i, s] the tangential spring (m), hist_mr[i, s] the rolling spring torque (N m), hist_seen
   the step it was last touched (slots not touched in a step are freed after the force pass).
   Wall contacts: wall_xi[i, w], wall_mr[i, w], zeroed when the contact opens.
@@ -32,6 +33,8 @@ D_ELASTIC, D_CONTACTS, D_OVERFLOW, D_OVERLAP, D_RECORDED, D_NONFINITE = range(6)
 N_DIAG = 8
 # the grid record written by build_cells: lo (3), cs (3), nc (3)
 N_GRID = 9
+# fast-math flags of the force pass: no nnan/ninf, so non-finite values still propagate to the check
+FAST = {"nsz", "arcp", "contract", "afn", "reassoc"}
 
 
 @nb.njit(inline="always")
@@ -241,8 +244,8 @@ def _contact(i, j, n0, n1, n2, delta, ai, aj, mstar, irr, mu, mur, x, v, w, f, t
             diag[D_RECORDED] += 1.0
 
 
-@jit
-def forces(x, v, w, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box, law, dt, grid, start, items,
+@jit(fastmath=FAST)
+def forces(x, v, w, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box, law, dt, grid, start, items, cid,
            hist_j, hist_xi, hist_mr, hist_seen, stamp, wall_p, wall_n, wall_xi, wall_mr, diag, rec):
     """Contact, gravity and external forces and torques at the current positions and velocities."""
     diag[D_ELASTIC] = 0.0
@@ -267,31 +270,35 @@ def forces(x, v, w, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box,
     nw = wall_p.shape[0]
     for i in range(n):
         ai = rad[i]
-        cx = min(max(int((x[i, 0] - lox) / csx), 0), ncx - 1)
-        cy = min(max(int((x[i, 1] - loy) / csy), 0), ncy - 1)
-        cz = min(max(int((x[i, 2] - loz) / csz), 0), ncz - 1)
-        for oy in range(-1, 2):
+        c = cid[i]
+        cx = c % ncx
+        cz = (c // ncx) % ncz
+        cy = c // (ncx * ncz)
+        # half shell: the own cell (j > i) and the 13 cells of offsets after (0, 0, 0) in (y, z, x)
+        # order; with >= 3 cells on a periodic axis each pair of cells is met once
+        for oy in range(0, 2):
             gy = cy + oy
             if box.py:
-                gy = (gy + ncy) % ncy
-            elif gy < 0 or gy >= ncy:
+                gy = gy % ncy
+            elif gy >= ncy:
                 continue
-            for oz in range(-1, 2):
+            for oz in range(-1 if oy else 0, 2):
                 gz = cz + oz
                 if box.pz:
                     gz = (gz + ncz) % ncz
                 elif gz < 0 or gz >= ncz:
                     continue
-                for ox in range(-1, 2):
+                for ox in range(-1 if (oy or oz) else 0, 2):
                     gx = cx + ox
                     if box.px:
                         gx = (gx + ncx) % ncx
                     elif gx < 0 or gx >= ncx:
                         continue
+                    own = oy == 0 and oz == 0 and ox == 0
                     c = (gy * ncz + gz) * ncx + gx
                     for k in range(start[c], start[c + 1]):
                         j = items[k]
-                        if j <= i:
+                        if own and j <= i:
                             continue
                         if invm[i] == 0.0 and invm[j] == 0.0:
                             continue
@@ -310,12 +317,13 @@ def forces(x, v, w, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box,
                         if r2 >= s * s or r2 == 0.0:
                             continue
                         r = math.sqrt(r2)
-                        # the pair's history slot
+                        # the pair's history slot, in the lower index's slots (p owns, o the other)
+                        p_, o_ = (i, j) if i < j else (j, i)
                         slot = -1
                         free = -1
                         for q in range(K):
-                            hj = hist_j[i, q]
-                            if hj == j:
+                            hj = hist_j[p_, q]
+                            if hj == o_:
                                 slot = q
                                 break
                             if hj < 0 and free < 0:
@@ -325,17 +333,20 @@ def forces(x, v, w, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box,
                                 diag[D_OVERFLOW] += 1.0
                                 continue
                             slot = free
-                            hist_j[i, slot] = j
+                            hist_j[p_, slot] = o_
                             for dd in range(3):
-                                hist_xi[i, slot, dd] = 0.0
-                                hist_mr[i, slot, dd] = 0.0
-                        hist_seen[i, slot] = stamp
+                                hist_xi[p_, slot, dd] = 0.0
+                                hist_mr[p_, slot, dd] = 0.0
+                        hist_seen[p_, slot] = stamp
                         mstar = 1.0 / (invm[i] + invm[j])
                         ii = inertia[i] + mass[i] * ai * ai if invm[i] > 0.0 else 0.0
                         ij = inertia[j] + mass[j] * aj * aj if invm[j] > 0.0 else 0.0
                         irr = ii * ij / (ii + ij) if ii > 0.0 and ij > 0.0 else ii + ij
-                        _contact(i, j, d0 / r, d1 / r, d2 / r, s - r, ai, aj, mstar, irr, law.mu, law.mur, x, v, w,
-                                 f, t, hist_xi[i, slot], hist_mr[i, slot], law, dt, diag, rec, d0, d1, d2)
+                        # canonical order (lower index first): the springs are i's displacement against j
+                        sg = 1.0 if i < j else -1.0
+                        _contact(p_, o_, sg * d0 / r, sg * d1 / r, sg * d2 / r, s - r, rad[p_], rad[o_], mstar, irr,
+                                 law.mu, law.mur, x, v, w, f, t, hist_xi[p_, slot], hist_mr[p_, slot], law, dt, diag,
+                                 rec, sg * d0, sg * d1, sg * d2)
         # walls
         if invm[i] > 0.0:
             for q in range(nw):
@@ -415,7 +426,7 @@ def run(nsteps, step0, x, v, w, f, t, fext, text, rad, mass, inertia, invm, invi
         build_cells(x, n, box, cut, cap, grid, start, items, cid)
         r = rec if s == nsteps - 1 else norec
         predict(v, w, f, t, invm, invi, n, 0.5 * dt, vp, wp)
-        forces(x, vp, wp, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box, law, dt, grid, start, items,
+        forces(x, vp, wp, f, t, fext, text, rad, mass, inertia, invm, gravity, n, box, law, dt, grid, start, items, cid,
                hist_j, hist_xi, hist_mr, hist_seen, step0 + s + 1, wall_p, wall_n, wall_xi, wall_mr, diag, r)
         kick(v, w, f, t, invm, invi, n, 0.5 * dt)
         if (s & 255) == 255 or s == nsteps - 1:
