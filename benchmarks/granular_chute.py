@@ -61,6 +61,12 @@ def run_case(name: str, overrides: dict) -> None:
                                 "T": {k: res.energy_ratio[k] for k in ("t96", "ratio_of_sums")}}), indent=1))
 
 
+def _num(x, digits: int) -> str:
+    if isinstance(x, str):
+        return x
+    return "-" if math.isnan(x) else f"{x:.{digits}f}"
+
+
 def _state(s: dict) -> str:
     if s["u_top"] < 1e-3:
         return "came to rest"
@@ -90,8 +96,7 @@ def table() -> None:
             f"{s['flowing_particles']} + {s['base_particles']} | {s['static_bulk_density']:.0f} | "
             f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s)} | {s['kinetic_drift']:+.3f} | "
             f"{b.get('u_surface', 0.0):.3f} | {b.get('u_depth_mean', 0.0):.3f} | "
-            f"{'-' if math.isnan(slip) else f'{slip:.3f}'} | {t['t96'] if isinstance(t['t96'], str) else f'{t['t96']:.1f}'} | "
-            f"{t['ratio_of_sums'] if isinstance(t['ratio_of_sums'], str) else f'{t['ratio_of_sums']:.1f}'} | "
+            f"{_num(slip, 3)} | {_num(t['t96'], 1)} | {_num(t['ratio_of_sums'], 1)} | "
             f"{-b.get('mu_eff_mid', float('nan')):.3f} | {s['wall_time_total']:.0f} | "
             f"{s['particle_steps_per_s'] / 1e6:.2f} / {s['particle_steps_per_cpu_s'] / 1e6:.2f} |")
     lines += ["", "## Profiles (every 4th grid point, y from the wall at y = 0; rough base tops at y ~ 2a)", ""]
