@@ -19,17 +19,17 @@ from pathlib import Path
 
 import numpy as np
 
-from dfpipe.granular import chute, profiles
+from dfpipe.granular import chute, flow_rules, profiles
 
 HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "granular_chute"
 
 CASES = {
     "rough25": dict(base="rough", theta_deg=25.0, flow_time=3.0, average_time=1.0),
-    "smooth25": dict(base="smooth", theta_deg=25.0, flow_time=8.0, average_time=2.0),
-    "rough27": dict(base="rough", theta_deg=27.0, flow_time=8.0, average_time=2.0),
-    "rough28": dict(base="rough", theta_deg=28.0, flow_time=8.0, average_time=2.0),
-    "smooth22": dict(base="smooth", theta_deg=22.0, flow_time=8.0, average_time=2.0),
+    "smooth25": dict(base="smooth", theta_deg=25.0, flow_time=18.0, average_time=4.0),
+    "rough27": dict(base="rough", theta_deg=27.0, flow_time=16.0, average_time=4.0),
+    "rough28": dict(base="rough", theta_deg=28.0, flow_time=16.0, average_time=4.0),
+    "smooth22": dict(base="smooth", theta_deg=22.0, flow_time=16.0, average_time=4.0),
 }
 
 
@@ -52,6 +52,11 @@ def run_case(name: str, overrides: dict) -> None:
     res = chute.run(spec, log=lambda s: print(f"[{name}] {s}", flush=True))
     prof = res.profiles
     bulk = profiles.summarise(prof) if res.summary["u_top"] > 1e-3 else {}
+    if bulk:  # Silbert et al. (2001) Bagnold check: fit away from the base layer and the dilute top (2a each)
+        yb = res.summary["base_top"]
+        fit = flow_rules.bagnold_fit(prof["y"], prof["u"], bulk["flow_top"] - yb, y_base=yb,
+                                     exclude_base=2 * spec.radius, exclude_top=2 * spec.radius)
+        bulk.update({f"bagnold_{k}": v for k, v in fit.items()})
     doc = {"case": name, "spec": chute.spec_dict(spec), "summary": res.summary, "bulk": bulk,
            "energy_ratio": res.energy_ratio, "profiles": prof,
            "series": {k: v[:: max(len(v) // 200, 1)] for k, v in res.series.items()}}
@@ -86,8 +91,9 @@ def table() -> None:
              "quantile: 299.4 (smooth), 364.4 (rough). One thread on a shared 2-core machine.", "",
              "| case | cell (m) | particles (flow + base) | static rho_0 (kg/m3) | flow time / averaged (s) | state | "
              "KE drift over window | u surface (m/s) | u depth-mean (m/s) | slip u at wall (m/s) | T 96 % | "
-             "sum E_k / sum E_r | -sigma_xy/sigma_yy mid | wall time (s) | Mps wall / cpu |",
-             "|" + "---|" * 15]
+             "sum E_k / sum E_r | -sigma_xy/sigma_yy mid | Bagnold A (m^-1/2 s^-1), rms/u_max | wall time (s) | "
+             "Mps wall / cpu |",
+             "|" + "---|" * 16]
     for d in docs:
         s, sp, b, t = d["summary"], d["spec"], d["bulk"], d["energy_ratio"]
         slip = s["slip_velocity"] if isinstance(s["slip_velocity"], float) else float("nan")
@@ -97,7 +103,9 @@ def table() -> None:
             f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s)} | {s['kinetic_drift']:+.3f} | "
             f"{b.get('u_surface', 0.0):.3f} | {b.get('u_depth_mean', 0.0):.3f} | "
             f"{_num(slip, 3)} | {_num(t['t96'], 1)} | {_num(t['ratio_of_sums'], 1)} | "
-            f"{-b.get('mu_eff_mid', float('nan')):.3f} | {s['wall_time_total']:.0f} | "
+            f"{-b.get('mu_eff_mid', float('nan')):.3f} | "
+            f"{_num(b.get('bagnold_A', float('nan')), 2)}, {_num(b.get('bagnold_rms_rel', float('nan')), 3)} | "
+            f"{s['wall_time_total']:.0f} | "
             f"{s['particle_steps_per_s'] / 1e6:.2f} / {s['particle_steps_per_cpu_s'] / 1e6:.2f} |")
     lines += ["", "## Profiles (every 4th grid point, y from the wall at y = 0; rough base tops at y ~ 2a)", ""]
     for d in docs:
