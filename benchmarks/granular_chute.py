@@ -51,12 +51,9 @@ def run_case(name: str, overrides: dict) -> None:
     spec = chute.ChuteSpec(**{**CASES[name], **overrides})
     res = chute.run(spec, log=lambda s: print(f"[{name}] {s}", flush=True))
     prof = res.profiles
-    bulk = profiles.summarise(prof) if res.summary["u_top"] > 1e-3 else {}
-    if bulk:  # Silbert et al. (2001) Bagnold check: fit away from the base layer and the dilute top (2a each)
-        yb = res.summary["base_top"]
-        fit = flow_rules.bagnold_fit(prof["y"], prof["u"], bulk["flow_top"] - yb, y_base=yb,
-                                     exclude_base=2 * spec.radius, exclude_top=2 * spec.radius)
-        bulk.update({f"bagnold_{k}": v for k, v in fit.items()})
+    bulk = profiles.summarise(prof) if res.summary["u_top"] > REST else {}
+    if bulk:
+        bulk.update(_bagnold(prof, bulk, res.summary, spec.radius))
     doc = {"case": name, "spec": chute.spec_dict(spec), "summary": res.summary, "bulk": bulk,
            "energy_ratio": res.energy_ratio, "profiles": prof,
            "series": {k: v[:: max(len(v) // 200, 1)] for k, v in res.series.items()}}
@@ -66,6 +63,17 @@ def run_case(name: str, overrides: dict) -> None:
                                 "T": {k: res.energy_ratio[k] for k in ("t96", "ratio_of_sums")}}), indent=1))
 
 
+REST = 0.01  # m/s: a mean top speed below this over the window counts as at rest
+
+
+def _bagnold(prof, bulk, summary, radius) -> dict:
+    """Silbert et al. (2001) Bagnold check: fit away from the base layer and the dilute top (2a each)."""
+    yb = summary["base_top"]
+    fit = flow_rules.bagnold_fit(np.asarray(prof["y"]), np.asarray(prof["u"]), bulk["flow_top"] - yb, y_base=yb,
+                                 exclude_base=2 * radius, exclude_top=2 * radius)
+    return {f"bagnold_{k}": v for k, v in fit.items()}
+
+
 def _num(x, digits: int) -> str:
     if isinstance(x, str):
         return x
@@ -73,7 +81,7 @@ def _num(x, digits: int) -> str:
 
 
 def _state(s: dict) -> str:
-    if s["u_top"] < 1e-3:
+    if s["u_top"] < REST:
         return "came to rest"
     d = s["kinetic_drift"]
     return "steady" if abs(d) < 0.05 else ("accelerating" if d > 0 else "decelerating")
@@ -81,6 +89,9 @@ def _state(s: dict) -> str:
 
 def table() -> None:
     docs = [json.loads(p.read_text()) for p in sorted(OUT.glob("*.json"))]
+    for d in docs:
+        if d["bulk"] and "bagnold_A" not in d["bulk"]:
+            d["bulk"].update(_bagnold(d["profiles"], d["bulk"], d["summary"], d["spec"]["radius"]))
     lines = ["# Granular chute: DEM incline runs (rough and smooth base)", "",
              "Set-up of Yokota, Iwai & Naito (2026): a = 0.010 m (radii uniform within +-5 %), rho_p = 2650 kg/m3, "
              "e = 0.10, mu = 1.00 (particles and smooth wall), rolling resistance mu_r = 0.05 (type C, standing for "
