@@ -21,7 +21,6 @@ import math
 from collections import namedtuple
 
 import numba as nb
-import numpy as np
 
 from dfpipe.dispatch import jit
 
