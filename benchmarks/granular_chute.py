@@ -101,7 +101,7 @@ def table() -> None:
              "average window, sampled every 0.01 s. T = E_k/E_r per particle and sample; the abstract's 96 % "
              "quantile: 299.4 (smooth), 364.4 (rough). One thread on a shared 2-core machine.", "",
              "| case | cell (m) | particles (flow + base) | static rho_0 (kg/m3) | flow time / averaged (s) | state | "
-             "KE drift over window | u surface (m/s) | u depth-mean (m/s) | slip u at wall (m/s) | T 96 % | "
+             "KE drift over window | u surface (m/s) | u depth-mean (m/s) | slip u at wall (m/s) | T 96 % (spin-fluct. E_r) | "
              "sum E_k / sum E_r | -sigma_xy/sigma_yy mid | Bagnold A (m^-1/2 s^-1), rms/u_max | wall time (s) | "
              "Mps wall / cpu |",
              "|" + "---|" * 16]
@@ -113,7 +113,8 @@ def table() -> None:
             f"{s['flowing_particles']} + {s['base_particles']} | {s['static_bulk_density']:.0f} | "
             f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s)} | {s['kinetic_drift']:+.3f} | "
             f"{b.get('u_surface', 0.0):.3f} | {b.get('u_depth_mean', 0.0):.3f} | "
-            f"{_num(slip, 3)} | {_num(t['t96'], 1)} | {_num(t['ratio_of_sums'], 1)} | "
+            f"{_num(slip, 3)} | {_num(t['t96'], 1)} ({_num(t.get('t96_spin_fluctuation', float('nan')), 1)}) | "
+            f"{_num(t['ratio_of_sums'], 1)} | "
             f"{-b.get('mu_eff_mid', float('nan')):.3f} | "
             f"{_num(b.get('bagnold_A', float('nan')), 2)}, {_num(b.get('bagnold_rms_rel', float('nan')), 3)} | "
             f"{s['wall_time_total']:.0f} | "
@@ -134,7 +135,8 @@ def table() -> None:
         lines.append("")
     (HERE / "results" / "granular_chute.md").write_text("\n".join(lines) + "\n")
     slim = [{k: d[k] for k in ("case", "spec", "summary", "bulk")} | {"energy_ratio": {
-        k: d["energy_ratio"][k] for k in ("samples", "quantiles", "t96", "ratio_of_sums")}} for d in docs]
+        k: d["energy_ratio"].get(k) for k in ("samples", "quantiles", "t96", "t96_spin_fluctuation", "ratio_of_sums")}}
+        for d in docs]
     (HERE / "results" / "granular_chute.json").write_text(json.dumps(slim, indent=1))
 
 

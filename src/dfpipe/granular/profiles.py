@@ -9,7 +9,8 @@ instantaneous mean).
 Energy ratio: for each flowing particle at each sample, E_k = m |v - u(y)|^2 / 2 (its velocity
 fluctuation about the sample's profile) and E_r = I |w|^2 / 2 (its spin energy); T = E_k / E_r.
 Particles with E_r = 0 exactly are counted as T = inf. Its cumulative distribution and its 96 %
-quantile (the abstract's representative value), and sum E_k / sum E_r, are returned.
+quantile (the abstract's representative value), and sum E_k / sum E_r, are returned; also the 96 %
+quantile with E_r from the spin's fluctuation about its mean profile (``t96_spin_fluctuation``).
 """
 
 from __future__ import annotations
@@ -32,6 +33,7 @@ class Averager:
         self.scratch = coarse.new_fields(self.grid.size)
         self.samples = 0
         self.ratios = []
+        self.ratios_f = []
         self.ek_sum = 0.0
         self.er_sum = 0.0
         self.slip = []  # (centre u, contact-point u, count) of particles on the base wall
@@ -45,8 +47,13 @@ class Averager:
         u = np.column_stack([np.interp(y, self.grid, one["u"][:, d]) for d in range(3)])
         ek = 0.5 * sim.mass[free] * np.sum((sim.v[free] - u) ** 2, axis=1)
         er = 0.5 * sim.inertia[free] * np.sum(sim.w[free] ** 2, axis=1)
+        # variant: spin fluctuation about the sample's mass-weighted spin profile in E_r
+        rho = np.maximum(one["rho"], 1e-300)
+        wbar = np.column_stack([np.interp(y, self.grid, one["spin"][:, d] / rho) for d in range(3)])
+        er_f = 0.5 * sim.inertia[free] * np.sum((sim.w[free] - wbar) ** 2, axis=1)
         with np.errstate(divide="ignore", invalid="ignore"):
             self.ratios.append(np.where(er > 0, ek / er, np.inf))
+            self.ratios_f.append(np.where(er_f > 0, ek / er_f, np.inf))
         self.ek_sum += float(ek.sum())
         self.er_sum += float(er.sum())
         rec = sim.contacts()
@@ -74,6 +81,8 @@ class Averager:
                  if t.size else {}, "t96": float(np.quantile(t, 0.96)) if t.size else float("nan"),
                  "ratio_of_sums": self.ek_sum / self.er_sum if self.er_sum > 0 else float("inf"),
                  "cdf_t": np.quantile(t, np.linspace(0.01, 0.99, 99)) if t.size else np.zeros(0)}
+        tf = np.concatenate(self.ratios_f) if self.ratios_f else np.zeros(0)
+        ratio["t96_spin_fluctuation"] = float(np.quantile(tf, 0.96)) if tf.size else float("nan")
         return prof, ratio
 
     def base_slip(self) -> dict:
