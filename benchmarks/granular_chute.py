@@ -27,6 +27,7 @@ OUT = HERE / "results" / "granular_chute"
 CASES = {
     "rough25": dict(base="rough", theta_deg=25.0, flow_time=3.0, average_time=1.0),
     "smooth25": dict(base="smooth", theta_deg=25.0, flow_time=13.0, average_time=3.0),
+    "rough26": dict(base="rough", theta_deg=26.0, flow_time=8.0, average_time=2.0),
     "rough27": dict(base="rough", theta_deg=27.0, flow_time=16.0, average_time=4.0),
     "rough28": dict(base="rough", theta_deg=28.0, flow_time=12.0, average_time=3.0),
     "smooth22": dict(base="smooth", theta_deg=22.0, flow_time=12.0, average_time=3.0),
