@@ -25,7 +25,7 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "results" / "granular_chute"
 
 CASES = {
-    "rough25": dict(base="rough", theta_deg=25.0, flow_time=3.0, average_time=1.0),
+    "rough25": dict(base="rough", theta_deg=25.0, flow_time=5.0, average_time=1.0),
     "smooth25": dict(base="smooth", theta_deg=25.0, flow_time=13.0, average_time=3.0),
     "rough26": dict(base="rough", theta_deg=26.0, flow_time=8.0, average_time=2.0),
     "rough27": dict(base="rough", theta_deg=27.0, flow_time=16.0, average_time=4.0),
@@ -52,7 +52,7 @@ def run_case(name: str, overrides: dict) -> None:
     spec = chute.ChuteSpec(**{**CASES[name], **overrides})
     res = chute.run(spec, log=lambda s: print(f"[{name}] {s}", flush=True))
     prof = res.profiles
-    bulk = profiles.summarise(prof) if res.summary["u_top"] > REST else {}
+    bulk = profiles.summarise(prof) if res.series["u_top"][-1] > REST else {}
     if bulk:
         bulk.update(_bagnold(prof, bulk, res.summary, spec.radius))
     doc = {"case": name, "spec": chute.spec_dict(spec), "summary": res.summary, "bulk": bulk,
@@ -81,9 +81,9 @@ def _num(x, digits: int) -> str:
     return "-" if math.isnan(x) else f"{x:.{digits}f}"
 
 
-def _state(s: dict) -> str:
-    if s["u_top"] < REST:
-        return "came to rest"
+def _state(s: dict, series: dict) -> str:
+    if s["u_top"] < REST or series["u_top"][-1] < REST:
+        return f"came to rest (top u {series['u_top'][-1]:.3f} m/s at the end)"
     d = s["kinetic_drift"]
     return "steady" if abs(d) < 0.05 else ("accelerating" if d > 0 else "decelerating")
 
@@ -108,11 +108,11 @@ def table() -> None:
              "|" + "---|" * 16]
     for d in docs:
         s, sp, b, t = d["summary"], d["spec"], d["bulk"], d["energy_ratio"]
-        slip = s["slip_velocity"] if isinstance(s["slip_velocity"], float) else float("nan")
+        slip = s["slip_velocity"] if isinstance(s["slip_velocity"], float) and sp["base"] == "smooth" else float("nan")
         lines.append(
             f"| {d['case']} ({sp['base']}, {sp['theta_deg']:g} deg) | {sp['length']:g} x {sp['width']:g} | "
             f"{s['flowing_particles']} + {s['base_particles']} | {s['static_bulk_density']:.0f} | "
-            f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s)} | {s['kinetic_drift']:+.3f} | "
+            f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s, d['series'])} | {s['kinetic_drift']:+.3f} | "
             f"{b.get('u_surface', 0.0):.3f} | {b.get('u_depth_mean', 0.0):.3f} | "
             f"{_num(slip, 3)} | {_num(t['t96'], 1)} ({_num(t.get('t96_spin_fluctuation', float('nan')), 1)}) | "
             f"{_num(t['ratio_of_sums'], 1)} | "
@@ -123,7 +123,7 @@ def table() -> None:
     lines += ["", "## Profiles (every 4th grid point, y from the wall at y = 0; rough base tops at y ~ 2a)", ""]
     for d in docs:
         p = d["profiles"]
-        if d["bulk"] == {}:
+        if d["bulk"] == {} or d["series"]["u_top"][-1] < REST:
             continue
         lines += [f"### {d['case']}", "", "| y (m) | solid fraction | u (m/s) | spin_z (1/s) | T_g (m2/s2) | "
                   "sigma_yy (Pa) | -sigma_xy (Pa) |", "|---|---|---|---|---|---|---|"]
