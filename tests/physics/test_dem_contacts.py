@@ -137,3 +137,16 @@ def test_periodic_image_collision():
     sim.run(300)
     assert sim.v[0, 0] == pytest.approx(0.0, abs=2e-3)
     assert sim.v[1, 0] == pytest.approx(0.5, rel=4e-3)
+
+
+def test_external_force_hook_and_fixed_particles():
+    """A caller's per-particle force (e.g. fluid drag) accelerates a free sphere at F/m; a fixed
+    sphere neither moves nor spins whatever acts on it."""
+    law = make_law(KN, 0.5, 0.5)
+    sim = Simulation([[0.0, 0.0, 0.0], [0.1, 0.0, 0.0]], A, RHO, law, gravity=(0, 0, 0), fixed=[False, True])
+    sim.fext[:] = [1e-3, 0.0, 0.0]
+    sim.text[:] = [0.0, 0.0, 1e-6]
+    sim.run(1000)
+    assert sim.v[0, 0] == pytest.approx(1e-3 / MASS * sim.time, rel=1e-9)
+    assert sim.w[0, 2] == pytest.approx(1e-6 / (0.4 * MASS * A * A) * sim.time, rel=1e-9)
+    assert np.all(sim.v[1] == 0.0) and np.all(sim.w[1] == 0.0) and sim.x[1, 0] == 0.1

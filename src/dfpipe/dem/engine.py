@@ -139,6 +139,10 @@ class Simulation:
 
     # -- stepping ---------------------------------------------------------------------------
     def _evaluate(self, record: bool):
+        """Forces of the current state (dt = 0: the springs do not advance)."""
+        self._fext_used = self.fext.copy()
+        self._text_used = self.text.copy()
+        self._gravity_used = self.gravity.copy()
         kernels.build_cells(self.x, self.n, self.box, self.cut, self.cap, self.grid, self.start, self.items, self.cid)
         kernels.forces(self.x, self.v, self.w, self.f, self.t, self.fext, self.text, self.rad, self.mass, self.inertia,
                        self.invm, self.gravity, self.n, self.box, self.law, 0.0, self.grid, self.start, self.items, self.cid,
@@ -150,12 +154,18 @@ class Simulation:
         SolverError on a non-finite value or full history slots."""
         if nsteps <= 0:
             return
+        if not (np.array_equal(self.fext, self._fext_used) and np.array_equal(self.text, self._text_used)
+                and np.array_equal(self.gravity, self._gravity_used)):
+            self._evaluate(record=False)  # the caller changed the loads: the first half-kick must see them
         done = kernels.run(int(nsteps), self.steps, self.x, self.v, self.w, self.f, self.t, self.fext, self.text,
                            self.rad, self.mass, self.inertia, self.invm, self.invi, self.gravity, self.n, self.box,
                            self.law, self.dt, self.cut, self.cap, self.grid, self.start, self.items, self.cid,
                            self.hist_j, self.hist_xi, self.hist_mr, self.hist_seen, self.wall_p, self.wall_n,
                            self.wall_xi, self.wall_mr, self.diag, self.rec if record else self._norec, self._norec,
                            self._vp, self._wp)
+        self._fext_used[...] = self.fext
+        self._text_used[...] = self.text
+        self._gravity_used[...] = self.gravity
         self.steps += done
         self.time += done * self.dt
         if self.diag[kernels.D_NONFINITE]:
