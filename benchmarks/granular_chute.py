@@ -30,6 +30,8 @@ CASES = {
     "rough26": dict(base="rough", theta_deg=26.0, flow_time=8.0, average_time=2.0),
     "rough27": dict(base="rough", theta_deg=27.0, flow_time=16.0, average_time=4.0),
     "rough28": dict(base="rough", theta_deg=28.0, flow_time=12.0, average_time=3.0),
+    # sensitivity of T to the rolling resistance that stands for the polyhedra's shape
+    "smooth25_mur0.3": dict(base="smooth", theta_deg=25.0, flow_time=8.0, average_time=2.0, rolling_friction=0.3),
     "smooth22": dict(base="smooth", theta_deg=22.0, flow_time=12.0, average_time=3.0),
 }
 
@@ -95,22 +97,23 @@ def table() -> None:
             d["bulk"].update(_bagnold(d["profiles"], d["bulk"], d["summary"], d["spec"]["radius"]))
     lines = ["# Granular chute: DEM incline runs (rough and smooth base)", "",
              "Set-up of Yokota, Iwai & Naito (2026): a = 0.010 m (radii uniform within +-5 %), rho_p = 2650 kg/m3, "
-             "e = 0.10, mu = 1.00 (particles and smooth wall), rolling resistance mu_r = 0.05 (type C, standing for "
+             "e = 0.10, mu = 1.00 (particles and smooth wall), rolling resistance mu_r (column; type C, standing for "
              "the polyhedra's shape), k_n = 5e4 N/m, dt = t_c/50; static layer h = 0.3 m at ~1515 kg/m3. Periodic "
              "cell in x (flow) and z (across) as listed; rough base: fixed spheres (RSA, rotation locked); smooth: "
              "flat wall. Profiles: Gaussian coarse-graining of width w = a/2 in y, time-averaged over the last "
              "average window, sampled every 0.01 s. T = E_k/E_r per particle and sample; the abstract's 96 % "
              "quantile: 299.4 (smooth), 364.4 (rough). One thread on a shared 2-core machine.", "",
-             "| case | cell (m) | particles (flow + base) | static rho_0 (kg/m3) | flow time / averaged (s) | state | "
+             "| case | mu_r | cell (m) | particles (flow + base) | static rho_0 (kg/m3) | flow time / averaged (s) | state | "
              "KE drift over window | u surface (m/s) | u depth-mean (m/s) | slip u at wall (m/s) | T 96 % (spin-fluct. E_r) | "
              "sum E_k / sum E_r | -sigma_xy/sigma_yy mid | Bagnold A (m^-1/2 s^-1), rms/u_max | wall time (s) | "
              "Mps wall / cpu |",
-             "|" + "---|" * 16]
+             "|" + "---|" * 17]
     for d in docs:
         s, sp, b, t = d["summary"], d["spec"], d["bulk"], d["energy_ratio"]
         slip = s["slip_velocity"] if isinstance(s["slip_velocity"], float) and sp["base"] == "smooth" else float("nan")
         lines.append(
-            f"| {d['case']} ({sp['base']}, {sp['theta_deg']:g} deg) | {sp['length']:g} x {sp['width']:g} | "
+            f"| {d['case']} ({sp['base']}, {sp['theta_deg']:g} deg) | {sp['rolling_friction']:g} | "
+            f"{sp['length']:g} x {sp['width']:g} | "
             f"{s['flowing_particles']} + {s['base_particles']} | {s['static_bulk_density']:.0f} | "
             f"{sp['flow_time']:g} / {sp['average_time']:g} | {_state(s, d['series'])} | {s['kinetic_drift']:+.3f} | "
             f"{b.get('u_surface', 0.0):.3f} | {b.get('u_depth_mean', 0.0):.3f} | "
