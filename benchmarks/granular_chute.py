@@ -31,6 +31,7 @@ CASES = {
     "rough27": dict(base="rough", theta_deg=27.0, flow_time=16.0, average_time=4.0),
     "rough28": dict(base="rough", theta_deg=28.0, flow_time=12.0, average_time=3.0),
     # sensitivity of T to the rolling resistance that stands for the polyhedra's shape
+    "smooth25_mur0.1": dict(base="smooth", theta_deg=25.0, flow_time=8.0, average_time=2.0, rolling_friction=0.1),
     "smooth25_mur0.3": dict(base="smooth", theta_deg=25.0, flow_time=8.0, average_time=2.0, rolling_friction=0.3),
     "smooth22": dict(base="smooth", theta_deg=22.0, flow_time=12.0, average_time=3.0),
 }
