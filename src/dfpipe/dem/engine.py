@@ -198,6 +198,3 @@ class Simulation:
         er = 0.5 * float(np.sum(self.inertia[free] * np.sum(self.w[free] ** 2, axis=1)))
         eg = -float(np.sum(m * (self.x[free] @ self.gravity)))
         return {"kinetic": ek, "rotational": er, "gravity": eg, "elastic": float(self.diag[kernels.D_ELASTIC])}
-
-    def particle_steps_per_second(self, seconds: float, steps: int) -> float:
-        return self.n * steps / seconds
