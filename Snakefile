@@ -25,7 +25,8 @@ include: "workflow/rules/report.smk"
 def stage_targets():
     """The targets of every stage the report reads (each .smk defines its <stage>_targets())."""
     return (terrain_targets() + runout_targets() + erosion_targets() + rheology_targets()
-            + reservoir_targets() + capture_targets() + ensemble_targets() + resolution_targets())
+            + reservoir_targets() + capture_targets() + ensemble_targets() + resolution_targets()
+            + intensity_targets())
 
 
 def all_targets():

@@ -14,7 +14,8 @@ import yaml
 from scipy import stats
 
 from dfpipe.ensemble import aggregate as agg
-from dfpipe.ensemble import classes, sampling
+from dfpipe.intensity import classes
+from dfpipe.ensemble import sampling
 from dfpipe.ensemble.output import peak_file_names, write_member
 from dfpipe.errors import InputError
 from dfpipe.scene import load_scene, validate

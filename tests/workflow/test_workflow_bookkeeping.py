@@ -16,7 +16,7 @@ REAL = {  # the Furue raster and GeoJSON of config/scenes/furue.yaml, with a res
     "erodible_bed": {"areas": [{"polygon": "resources/terrain/furue_erodible_channel.geojson", "depth": 0.5}]},
     "reservoir": {"slope_deg": 10.0},
 }
-TERRAIN_AND_AFTER = {"terrain": 1, "runout": 1, "erosion_budget": 1, "all": 1}
+TERRAIN_AND_AFTER = {"terrain": 1, "runout": 1, "erosion_budget": 1, "intensity_map": 2, "all": 1}
 
 
 def edited(path):
@@ -45,7 +45,8 @@ def test_edits_rerun_exactly_the_jobs_that_read_them(tmp_path):
     assert dry_run_jobs(wd) == {"params_stamp": 1, "reservoir_case": 1, "all": 1}
     scene["runout"] = {"density": 1900.0}
     (wd / "config" / "scenes" / "real.yaml").write_text(yaml.safe_dump(scene))
-    assert dry_run_jobs(wd) == {"params_stamp": 2, "reservoir_case": 1, "runout": 1, "erosion_budget": 1, "all": 1}
+    assert dry_run_jobs(wd) == {"params_stamp": 2, "reservoir_case": 1, "runout": 1, "erosion_budget": 1,
+                                "intensity_map": 2, "all": 1}
 
 
 def test_a_block_edit_reruns_its_jobs_in_a_run_that_also_recompiles(tmp_path):

@@ -37,3 +37,34 @@ def runout_targets():
     return expand("results/{scene}/runout.nc", scene=list(SCENES)) + expand(
         "results/{scene}/maps/{quantity}.tif", scene=list(SCENES), quantity=RUNOUT_MAPS
     )
+
+
+# Intensity and hazard-zone classes of the single run, with the class tables an ensemble uses
+# (the scene's ensemble.intensity, else the defaults): one small job per table.
+from dfpipe.intensity.classes import schemes_of as _intensity_schemes
+
+
+wildcard_constraints:
+    scheme="[A-Za-z0-9_]+",
+
+
+rule intensity_map:
+    input:
+        scene=ancient_scene_file,
+        runout="results/{scene}/runout.nc",
+    output:
+        kept_on_failure(report("results/{scene}/intensity/{scheme}.tif", caption="../report/runout_maps.rst",
+                               category="Runout maps", subcategory="{scene}")),
+    log:
+        "logs/{scene}/intensity_{scheme}.log",
+    threads: 1
+    params:
+        py=PY,
+        blocks=scene_blocks("ensemble"),
+    shell:
+        "{params.py:q} -m dfpipe intensity {input.scene:q} --runout {input.runout:q} --scheme {wildcards.scheme:q}"
+        " -o {output:q} --threads {threads:q} --log {log:q} >> {log:q}"
+
+
+def intensity_targets():
+    return [f"results/{s}/intensity/{k}.tif" for s in SCENES for k in _intensity_schemes(SCENES[s])]

@@ -218,7 +218,7 @@ class Accumulator:
             ds.coords[dim] = (dim, [c["name"] for c in table], {"long_name": f"{s} class"})
             p = self.class_counts[s] / self.n
             se = np.sqrt(p * (1 - p) / self.n)
-            from dfpipe.ensemble.classes import describe
+            from dfpipe.intensity.classes import describe
 
             dims, values, a = array(VARIABLES, "class_probability_{scheme}", grid(p), scheme=s)
             ds[f"class_probability_{s}"] = (dims, values, {**a, "rules": "; ".join(describe(table)),

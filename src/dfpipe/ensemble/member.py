@@ -5,7 +5,8 @@ from __future__ import annotations
 import numpy as np
 import xarray as xr
 
-from dfpipe.ensemble import classes, sampling
+from dfpipe.intensity import classes
+from dfpipe.ensemble import sampling
 from dfpipe.errors import InputError
 from dfpipe.variables import Var, array
 

@@ -18,6 +18,7 @@ def build(study: Study) -> Section:
     runout_rows, surface_rows, capture_rows, findings = [], [], [], []
     for scene in study.scenes:
         findings += [f"{scene}: {w}" for w in runout_warnings(study, scene)]
+        findings += [f"{scene}: {w}" for w in intensity_lines(study, scene)]
         findings += [f"{scene}: {w}" for w in ensemble_headlines(study, scene)]
         findings += [f"{scene}: {w}" for w in reservoir_warnings(study, scene)]
         findings += [f"{scene}: {w}" for w in resolution.key_result(study, scene)]
@@ -95,6 +96,23 @@ def reservoir_warnings(study: Study, scene: str) -> list[str]:
     return [f"warning — the reservoir values of {len(paths)} case{'s' if len(paths) > 1 else ''} (loads, overflow, "
             "capture rates) are unconverged: their discretisation error or run-to-run scatter exceeds the "
             "resolution rule (see the reservoir section)"]
+
+
+def intensity_lines(study: Study, scene: str) -> list[str]:
+    """Area of each intensity / hazard-zone class of the single run (results/<scene>/intensity/)."""
+    folder = study.scene_dir(scene) / "intensity"
+    lines = []
+    for path in sorted(folder.glob("*.tif")) if folder.is_dir() else []:
+        import rasterio
+
+        with rasterio.open(study.use(path)) as src:
+            values = src.read(1)
+            cell = abs(src.transform.a * src.transform.e)
+            rules = src.descriptions[0] or ""
+        names = [r.split(":")[0].strip() for r in rules.split(": ", 1)[-1].split(";")] if rules else []
+        parts = [f"{name} {float((values == k + 1).sum()) * cell:.4g} m2" for k, name in enumerate(names)]
+        lines.append(f"single-run {path.stem.replace('_', ' ')} classes: " + ", ".join(parts))
+    return lines
 
 
 def ensemble_headlines(study: Study, scene: str) -> list[str]:

@@ -1,4 +1,5 @@
-"""Intensity and hazard-zone classes from peak maps (configurable class tables).
+"""Intensity and hazard-zone classes from peak maps (configurable class tables), for a single runout
+(results/<scene>/intensity/<scheme>.tif) and for ensembles (class probability maps).
 
 A scheme is a list of classes, most severe first; a cell takes the first class whose rule
 holds: with ``combine: all`` every given limit is exceeded (strictly), with ``any`` at least
@@ -50,3 +51,19 @@ def describe(scheme: list[dict]) -> list[str]:
         rule = join.join(f"{q} > {cls[q]:g} {units[q]}" for q in QUANTITIES if q in cls)
         lines.append(f"{cls['name']}: {rule or 'never'}")
     return lines
+
+
+def schemes_of(scene: dict) -> dict[str, list[dict]]:  # noqa: D103
+    """The class tables of a scene: its ensemble block's intensity tables, else the schema's defaults
+    (the same tables for a single run as for an ensemble)."""
+    ens = scene.get("ensemble") or {}
+    if ens.get("intensity"):
+        return ens["intensity"]
+    from dfpipe.schema_defaults import default
+
+    return default("ensemble.schema.yaml", "intensity")
+
+
+def class_areas(scheme: list[dict], classes: np.ndarray, cell_area: float) -> dict[str, float]:
+    """Area (m2) of each class of a class map."""
+    return {cls["name"]: float((classes == k + 1).sum()) * cell_area for k, cls in enumerate(scheme)}
