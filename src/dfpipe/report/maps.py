@@ -36,6 +36,7 @@ class Base:
     shade: np.ndarray
     elevation: np.ndarray | None = None
     release: np.ndarray | None = None  # release cells (always inside the zoomed window)
+    gauges: np.ndarray | None = None  # gauge-line cells
     rows: slice = field(default_factory=lambda: slice(None))
     cols: slice = field(default_factory=lambda: slice(None))
 

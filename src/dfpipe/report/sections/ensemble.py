@@ -24,7 +24,22 @@ def _window(wet: np.ndarray) -> tuple[slice, slice]:
     return slice(r0, r1), slice(c0, c1)
 
 
-def _panels(x, y, shade, fields, label, cmap, title, vmin=None, vmax=None, colours=None) -> bytes:
+def _context(ax, x, y, context) -> None:
+    """What the deterministic maps show too: contours, the release outline, gauge lines, a scale bar."""
+    from dfpipe.report import maps
+
+    if context is None:
+        return
+    elevation, release, gauges = context
+    if elevation is not None:
+        figures.contours(ax, x, y, elevation, labels=False)
+    for mask, colour in ((release, "red"), (gauges, "black")):
+        if mask is not None and mask.any() and min(mask.shape) > 1:
+            ax.contour(x, y, mask.astype(float), levels=[0.5], colors=colour, linewidths=1.0)
+    maps.scale_bar(ax, figures.extent_of(x, y), fontsize=7)
+
+
+def _panels(x, y, shade, fields, label, cmap, title, vmin=None, vmax=None, colours=None, context=None) -> bytes:
     import matplotlib.pyplot as plt
 
     n = len(fields)
@@ -40,6 +55,7 @@ def _panels(x, y, shade, fields, label, cmap, title, vmin=None, vmax=None, colou
         shown = np.ma.masked_where(~(np.isfinite(values) & (values > 0)), values)
         im = ax.imshow(shown, cmap=cmap, vmin=vmin, vmax=vmax, extent=ext, origin="upper", interpolation="nearest",
                        alpha=0.85)
+        _context(ax, x, y, context)
         ax.set_title(sub, fontsize=9)
         ax.set_xlabel("easting x (m)", fontsize=8)
         ax.tick_params(labelsize=7)
@@ -88,6 +104,11 @@ def build(study: Study, scene: str, grid: Grid | None) -> Section:
     else:
         shade = np.full(wet[rs, cs].shape, 0.8)
     xs, ys = x[cs], y[rs]
+    context = None
+    if grid is not None and grid.shade.shape == p0.shape[1:]:
+        def part(a):
+            return None if a is None else np.asarray(a)[rs, cs]
+        context = (part(grid.elevation), part(grid.release), part(grid.gauges))
     section = Section(key=key, title=title, notes=[
         f"{n} members ({ds.attrs.get('sampler', '')} sampler). Maps are zoomed to the cells any member reached "
         f"(thickness above the lowest threshold) and drawn over the terrain hillshade; uncoloured cells are 0. "
@@ -104,7 +125,7 @@ def build(study: Study, scene: str, grid: Grid | None) -> Section:
         fields = [(f"P[{what} > {t:g} {unit}]\nmax SE {e:.3f}", crop(var.values[k])) for k, (t, e) in
                   enumerate(zip(thr, se))]
         png = _panels(xs, ys, shade, fields, "probability of exceedance (-)", "YlOrRd",
-                      f"{scene}: probability of exceedance, {what} ({n} members)", 0.0, 1.0)
+                      f"{scene}: probability of exceedance, {what} ({n} members)", 0.0, 1.0, context=context)
         section.figures.append(Figure(f"{s}_ensemble_probability_{q}.png", png,
                                       f"{scene}: fraction of members whose {what} exceeds each threshold "
                                       f"(probability_{q} in ensemble.nc); each panel states its largest Monte "
@@ -116,7 +137,7 @@ def build(study: Study, scene: str, grid: Grid | None) -> Section:
         finite = np.concatenate([f[1][np.isfinite(f[1]) & (f[1] > 0)] for f in fields])
         vmax = float(np.percentile(finite, 99)) if finite.size else None
         png = _panels(xs, ys, shade, fields, f"{what} ({unit})", "viridis_r" if q == "arrival_time" else "viridis",
-                      f"{scene}: {what}, percentiles over {n} members", 0.0, vmax)
+                      f"{scene}: {what}, percentiles over {n} members", 0.0, vmax, context=context)
         section.figures.append(Figure(f"{s}_ensemble_percentile_{q}.png", png,
                                       f"{scene}: percentiles of the members' {what} per cell (percentile_{q})"
                                       + ("; blank where fewer members than the percentile arrived."
@@ -131,7 +152,7 @@ def build(study: Study, scene: str, grid: Grid | None) -> Section:
         se = np.atleast_1d(var.attrs.get("max_standard_error", np.full(len(classes), np.nan)))
         fields = [(f"P[{c}]\nmax SE {e:.3f}", crop(var.values[k])) for k, (c, e) in enumerate(zip(classes, se))]
         png = _panels(xs, ys, shade, fields, "probability of the class (-)", "RdPu",
-                      f"{scene}: {scheme.replace('_', ' ')} classes ({n} members)", 0.0, 1.0)
+                      f"{scene}: {scheme.replace('_', ' ')} classes ({n} members)", 0.0, 1.0, context=context)
         section.figures.append(Figure(f"{s}_ensemble_class_{scheme}.png", png,
                                       f"{scene}: probability of each {scheme} class per cell; rules: "
                                       f"{var.attrs.get('rules', '')}."))

@@ -62,6 +62,7 @@ def build(study: Study, scene: str, wetted=None) -> tuple[Section, Grid | None]:
         else:
             overlays.append((label, m, colour))
     gauges = mask("gauge_mask")
+    grid.gauges = gauges
     lines = [("gauge lines", gauges)] if gauges is not None else []
     window = None
     if wetted is not None:
