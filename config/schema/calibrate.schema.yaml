@@ -30,7 +30,8 @@ properties:
         type: string
         description: >
           CSV of observed gauge series: columns gauge (a scene gauge name), time_s (s),
-          thickness_m (m, normal to the bed), optional weight (-, default 1).
+          thickness_m (m, normal to the bed), optional weight (-, default 1), optional
+          pore_pressure_kpa (kPa, basal pore-fluid pressure; empty cells: none at that row).
       mask:
         type: string
         description: >
@@ -56,6 +57,13 @@ properties:
         minimum: 0
         default: 1.0
         description: Weight of the area misfit (FP + FN) / observed area (-).
+      pore_pressure:
+        type: number
+        minimum: 0
+        default: 1.0
+        description: >
+          Weight of the basal pore-pressure misfit (-), at the rows with pore_pressure_kpa,
+          against the runout's gauge_pore_pressure.
   threshold_m:
     type: number
     exclusiveMinimum: 0

@@ -290,6 +290,67 @@ properties:
         exclusiveMinimum: 0
         default: 0.1
         description: No entrainment below this speed (m s-1); guards u_b -> 0.
+  pore_pressure:
+    type: object
+    additionalProperties: false
+    default: {}
+    description: >
+      Basal pore-pressure ratio lambda = p_b / (rho g_n h) of the flow (docs/runout.md, "Evolving
+      pore pressure"). constant (the default): lambda is friction.pore_pressure_ratio everywhere
+      and always. evolving: each particle carries its own lambda, starting at initial_ratio and
+      following d(lambda)/dt = -(pi^2 D / (4 h^2)) (lambda - rho_f / rho) - c (1 - lambda) |u| / h
+      (relaxation of the excess pore pressure at the leading-mode rate of 1-D consolidation of a
+      layer drained at its top, and a simplified Iverson and George 2014 dilatancy source), integrated
+      exactly over each step and kept in [0, 1]; the Coulomb part of manning_coulomb and voellmy
+      acts on (1 - lambda). Entrained bed material joins with the bed's ratio, volume- (= mass-)
+      weighted.
+    properties:
+      model:
+        enum: [constant, evolving]
+        default: constant
+        description: >
+          constant: friction.pore_pressure_ratio, the same for all particles at all times;
+          evolving: a ratio per particle that relaxes, dilates and mixes (manning_coulomb and
+          voellmy only).
+      initial_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        default: 0.0
+        description: >
+          lambda_0 (-), the ratio of the released material at t = 0 (evolving); 1 = liquefied
+          (no effective stress), rho_f / rho = hydrostatic.
+      hydraulic_diffusivity:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.001
+        description: >
+          D (m2 s-1), hydraulic diffusivity k / (alpha mu) of the debris (permeability k,
+          compressibility alpha, fluid viscosity mu); the excess ratio relaxes at the rate
+          pi^2 D / (4 h^2) (evolving); a 0.2 m layer loses half its excess in
+          0.0112 / D seconds (D in m2 s-1). The USGS flume fit is in docs/runout.md.
+      fluid_density:
+        type: number
+        exclusiveMinimum: 0
+        default: 1000.0
+        description: >
+          Pore-fluid density rho_f (kg m-3); the hydrostatic ratio the relaxation tends to is
+          rho_f / runout.density (evolving; must not exceed runout.density).
+      dilatancy_coefficient:
+        type: number
+        default: 0.0
+        description: >
+          c (-) of the shear source -c (1 - lambda) |u| / h (evolving): > 0 dilative (dense)
+          material, pore pressure falls while it shears; < 0 contractive (loose), it rises
+          towards liquefaction; 0 none. D-Claw's source -3 |u| tan(psi) / (alpha h) with
+          alpha = a / (m sigma_e) is this with c = 3 m tan(psi) / a and tan(psi) held constant.
+      entrained_ratio:
+        type: number
+        minimum: 0
+        maximum: 1
+        description: >
+          lambda of entrained bed material as it joins a particle (evolving; needs the scene's
+          erodible_bed); without it, erodible_bed.pore_pressure_ratio.
   depth_iterations:
     type: integer
     minimum: 1

@@ -86,7 +86,7 @@ def test_kick_stops_but_never_reverses_and_is_backward_euler():
     zero = np.zeros(n)
     bed_at = bed.BedSample(zero, zero, zero, np.ones(n), np.full(n, G), np.zeros(n, np.int64))
     law = physics.BasalLaw(physics.BINGHAM_EXACT, tau_y, eta, RHO, G, 1e-4)
-    physics.kick(ux, uy, uz, zero, zero, bed_at, h, n, dt, law)
+    physics.kick(ux, uy, uz, zero, zero, bed_at, h, n, dt, law, np.ones(n))
     s = np.hypot(ux, uy)
     stop = s0 <= dt * tau_y / (RHO * h)
     assert stop.any() and (~stop).any()
@@ -107,7 +107,7 @@ def test_entrainment_demand_uses_the_plug_flow_stress():
     law = physics.BasalLaw(physics.BINGHAM_EXACT, 800.0, 30.0, RHO, G, 1e-4)
     strength = physics.BedStrength(left=np.ones(1), tan_phi=0.0, cohesion=0.0, pore_pressure_ratio=0.0,
                                    density=2000.0, basal_velocity_factor=1.0, min_speed=0.1)
-    physics.entrainment_demand(s, zero, zero, vol, h, bed_at, n, 0.1, law, strength, demand)
+    physics.entrainment_demand(s, zero, zero, vol, h, bed_at, n, 0.1, law, strength, demand, np.ones(n))
     tau_b = np.array([cubic_root(800.0, 30.0, si, hi) for si, hi in zip(s, h)])
     assert np.allclose(demand, tau_b / (2000.0 * s) * 0.1 * vol / h, rtol=1e-9)  # cohesionless, frictionless bed
 

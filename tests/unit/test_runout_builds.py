@@ -69,7 +69,7 @@ def test_bed_sample_and_kick():
         out = bed.BedSample(*(np.zeros(n) for _ in range(5)), np.zeros(n, np.int64))
         bed.sample(x, y, ux, uy, uz, n, fields, grid, 9.81, out)
         h = np.full(n, 0.3)
-        physics.kick(ux, uy, uz, np.ones(n), -np.ones(n), out, h, n, 0.01, law)
+        physics.kick(ux, uy, uz, np.ones(n), -np.ones(n), out, h, n, 0.01, law, np.ones(n))
         return (*out, ux, uy, uz)
 
     for a, b in zip(*_both(run)):

@@ -8,7 +8,10 @@ Gauge series: for gauge g with observed rows (t_k, h_k, w_k) and simulated thick
 
 t_a is the first crossing of ``threshold`` (linear between outputs); a run that never
 arrives counts its last output time plus t_a,obs. W_h and W_a are the weights of thickness
-and arrival; every gauge weighs alike whatever its number of rows.
+and arrival; every gauge weighs alike whatever its number of rows. Basal pore pressure, at
+the n_p rows that have one (``pore_pressure_kpa``), against runout.nc ``gauge_pore_pressure``:
+
+    r_k = sqrt(W_p w_k / n_p) (p_sim(t_k) - p_k) / max_k |p_k|                (W_p: weights.pore_pressure)
 
 Inundated area (after AvaFrame's AIMEC, Fischer et al. 2015, which scores a simulated against
 a reference area by true-positive, false-positive and false-negative areas): simulated
@@ -40,9 +43,18 @@ def crossing_time(t: np.ndarray, h: np.ndarray, threshold: float) -> float:
 
 
 def gauge_residuals(t_sim: np.ndarray, h_sim: dict[str, np.ndarray], obs: dict[str, GaugeSeries],
-                    w_thickness: float = 1.0, w_arrival: float = 1.0, threshold: float = 0.01) -> np.ndarray:
+                    w_thickness: float = 1.0, w_arrival: float = 1.0, threshold: float = 0.01,
+                    p_sim: dict[str, np.ndarray] | None = None, w_pore_pressure: float = 1.0) -> np.ndarray:
     out = []
     for g, o in obs.items():
+        if o.pore_pressure is not None and w_pore_pressure > 0 and p_sim is not None:
+            has = np.isfinite(o.pore_pressure)
+            if has.any():
+                po, tp, wp = o.pore_pressure[has], o.time[has], o.weight[has]
+                pmax = float(np.max(np.abs(po))) or 1.0
+                ps = np.asarray(p_sim[g], dtype=float)
+                pi = np.interp(tp, t_sim, ps, left=0.0, right=float(ps[-1]))
+                out.append(np.sqrt(w_pore_pressure * wp / po.size) * (pi - po) / pmax)
         hs = np.asarray(h_sim[g], dtype=float)
         hmax = float(o.thickness.max()) or 1.0
         if w_thickness > 0:

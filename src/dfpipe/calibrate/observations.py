@@ -7,7 +7,8 @@ Gauge CSV (header line, one row per gauge and time):
 | `gauge` | - | name of a scene gauge line (scene `gauges[].name`) |
 | `time_s` | s | time since release |
 | `thickness_m` | m | observed flow thickness (normal to the bed) |
-| `weight` | - | optional, >= 0, weight of the row in the thickness misfit (default 1) |
+| `weight` | - | optional, >= 0, weight of the row in the thickness and pore-pressure misfits (default 1) |
+| `pore_pressure_kpa` | kPa | optional, observed basal pore-fluid pressure (empty: none at that row), against the runout's `gauge_pore_pressure` |
 
 Mask GeoTIFF: cells > 0 inundated, 0 dry, nodata ignored; resampled (nearest) onto the runout grid.
 """
@@ -24,6 +25,7 @@ import numpy as np
 from dfpipe.errors import InputError
 
 GAUGE_COLUMNS = ("gauge", "time_s", "thickness_m")
+PORE_PRESSURE = "pore_pressure_kpa"
 
 
 @dataclass
@@ -31,6 +33,7 @@ class GaugeSeries:
     time: np.ndarray
     thickness: np.ndarray
     weight: np.ndarray
+    pore_pressure: np.ndarray | None = None  # kPa, NaN at rows without one (None: no such column)
 
 
 def read_gauge_csv(path: str | Path) -> dict[str, GaugeSeries]:
@@ -51,12 +54,26 @@ def read_gauge_csv(path: str | Path) -> dict[str, GaugeSeries]:
         raise InputError(f"cannot read as CSV ({exc})", file=str(p)) from exc
     if not rows:
         raise InputError("no data rows", file=str(p))
-    data: dict[str, list[tuple[float, float, float]]] = {}
+    has_pp = PORE_PRESSURE in cols
+    data: dict[str, list[tuple[float, ...]]] = {}
     for line, r in enumerate(rows, start=2):
         vals = []
-        for c in ("time_s", "thickness_m", "weight"):
+        for c in ("time_s", "thickness_m", "weight", PORE_PRESSURE):
             if c == "weight" and not r.get("weight"):
                 vals.append(1.0)
+                continue
+            if c == PORE_PRESSURE:
+                if not r.get(c):
+                    vals.append(math.nan)
+                    continue
+                try:
+                    v = float(r[c])
+                except (TypeError, ValueError):
+                    raise InputError(f"line {line}: not a number: '{r.get(c)}'", file=str(p), key=c) from None
+                if not math.isfinite(v):
+                    raise InputError(f"line {line}: must be finite (leave it empty for no value), got {v}",
+                                     file=str(p), key=c)
+                vals.append(v)
                 continue
             try:
                 v = float(r[c])
@@ -74,7 +91,7 @@ def read_gauge_csv(path: str | Path) -> dict[str, GaugeSeries]:
         a = np.asarray(sorted(rs), dtype=float)
         if np.any(np.diff(a[:, 0]) <= 0):
             raise InputError(f"gauge {g}: repeated time", file=str(p), key="time_s")
-        out[g] = GaugeSeries(a[:, 0], a[:, 1], a[:, 2])
+        out[g] = GaugeSeries(a[:, 0], a[:, 1], a[:, 2], a[:, 3] if has_pp else None)
     return out
 
 

@@ -83,10 +83,14 @@ class RunoutObjective:
             t = ds["time"].values
             names = [str(g) for g in ds["gauge"].values]
             h = {g: ds["gauge_thickness"].values[names.index(g)] for g in self.gauges}
-            parts.append(gauge_residuals(t, h, self.gauges, w["thickness"], w["arrival"], thr))
+            pb = {g: ds["gauge_pore_pressure"].values[names.index(g)] for g in self.gauges}
+            parts.append(gauge_residuals(t, h, self.gauges, w["thickness"], w["arrival"], thr, pb,
+                                         w["pore_pressure"]))
             for g in self.gauges:
                 rec[f"{g}_arrival_s"] = crossing_time(t, h[g], thr)
                 rec[f"{g}_peak_m"] = float(np.max(h[g]))
+                if self.gauges[g].pore_pressure is not None:
+                    rec[f"{g}_peak_pore_pressure_kpa"] = float(np.max(pb[g]))
         if self.mask is not None:
             cell = abs(float(ds.x[1] - ds.x[0]) * float(ds.y[0] - ds.y[1]))
             sc = area_scores(ds["peak_flow_thickness"].values, self.mask, cell, thr)

@@ -64,6 +64,17 @@ def runout(folder: Path, build: str) -> None:
     terrain = read_netcdf(tpath)
     with dispatch.forced(build):
         simulate(terrain, scene, snapshots=True, terrain_file=str(tpath))
+        _pore_pressure_kernels()
+
+
+def _pore_pressure_kernels() -> None:
+    """The evolving pore pressure's kernels (runout.pore_pressure.model evolving; off in the tiny scene)."""
+    from dfpipe.runout import pore_pressure
+
+    n = 4
+    lam, h, u, vol = np.full(n, 0.8), np.full(n, 0.2), np.ones(n), np.ones(n)
+    pore_pressure.evolve(lam, h, u, u, u, n, 0.01, pore_pressure.PoreLaw(1e-3, 0.5, 0.1, 1e-4))
+    pore_pressure.mix_entrained(lam, vol, 1.5 * vol, n, 0.5)
 
 
 def reservoir(folder: Path, build: str) -> None:

@@ -33,6 +33,8 @@ VARIABLES = {
                            "(positive from the line's left to its right)", WITH_GAUGES),
     "gauge_thickness": Var(GT, "m", "largest flow thickness in the gauge cells", WITH_GAUGES),
     "gauge_speed": Var(GT, "m s-1", "depth-weighted mean speed in the gauge cells", WITH_GAUGES),
+    "gauge_pore_pressure": Var(GT, "kPa", "depth-weighted mean basal pore-fluid pressure lambda rho g_n h in the gauge "
+                               "cells (runout.pore_pressure; 0 where dry)", WITH_GAUGES),
     "gauge_width": Var(("gauge",), "m", "length of the gauge line", WITH_GAUGES),
 }
 MAPS = ("peak_flow_thickness", "peak_speed", "peak_pressure", "erosion_depth", "arrival_time")  # the GeoTIFFs
@@ -92,6 +94,8 @@ def _gauges(ds, grid, rec, gauges, gauge_mask, thickness, speed, depth):
     q = np.stack(rec.gauge_discharge) if nt else np.zeros((0, len(names)))
     th = np.zeros((len(names), nt))
     sp = np.zeros((len(names), nt))
+    pb = np.zeros((len(names), nt))
+    pgrid = np.stack(rec.pore_pressure) if rec.pore_pressure else np.zeros((nt, *gauge_mask.shape))
     for k in range(len(names)):
         sel = gauge_mask == k + 1
         if sel.any():
@@ -99,10 +103,11 @@ def _gauges(ds, grid, rec, gauges, gauge_mask, thickness, speed, depth):
             w = depth[:, sel]
             tot = w.sum(axis=1)
             sp[k] = np.where(tot > 0, (w * speed[:, sel]).sum(axis=1) / np.where(tot > 0, tot, 1.0), 0.0)
+            pb[k] = np.where(tot > 0, (w * pgrid[:, sel]).sum(axis=1) / np.where(tot > 0, tot, 1.0), 0.0)
     width = [float(np.sum(np.hypot(*np.diff(np.asarray(g["line"], float), axis=0).T))) for g in gauges]
     ds.coords["gauge"] = ("gauge", names)
     for name, values in (("gauge_discharge", q.T), ("gauge_thickness", th), ("gauge_speed", sp),
-                         ("gauge_width", np.asarray(width))):
+                         ("gauge_pore_pressure", pb), ("gauge_width", np.asarray(width))):
         ds[name] = array(VARIABLES, name, values)
 
 
@@ -129,6 +134,8 @@ PARTICLE_VARS = {
     "volume": Var(OBS, "m3", "particle volume (grows by entrainment; halves or quarters on a split)"),
     "thickness": Var(OBS, "m", "flow thickness normal to the bed at the particle (SPH)"),
     "depth": Var(OBS, "m", "flow depth measured vertically at the particle (SPH)"),
+    "pore_pressure_ratio": Var(OBS, "1", "basal pore-pressure ratio lambda = p_b / (rho g_n h) the particle carries "
+                               "(runout.pore_pressure)"),
 }
 
 

@@ -125,6 +125,22 @@ class Params:
     bed_cohesion: float = _key("erodible_bed.cohesion")
     bed_lambda: float = _key("erodible_bed.pore_pressure_ratio")
     bed_density: float = _key("erodible_bed.density")
+    # pore pressure (runout.pore_pressure; dfpipe.runout.pore_pressure): evolving per particle or the
+    # constant friction.pore_pressure_ratio (already in p0)
+    pp_model: str = _key("pore_pressure.model")
+    pp_initial: float = _key("pore_pressure.initial_ratio")
+    pp_diffusivity: float = _key("pore_pressure.hydraulic_diffusivity")
+    pp_fluid_density: float = _key("pore_pressure.fluid_density")
+    pp_dilatancy: float = _key("pore_pressure.dilatancy_coefficient")
+    # ratio of entrained bed material: pore_pressure.entrained_ratio, else erodible_bed.pore_pressure_ratio
+    pp_entrained: float | None = None
+    # the constant ratio (friction.pore_pressure_ratio of a law with a Coulomb part, else 0): in p0
+    # already; the basal pore pressure written at the gauges
+    pp_constant: float = RUNOUT_DEFAULTS["friction"]["pore_pressure_ratio"]
+
+    @property
+    def pp_evolving(self) -> bool:
+        return self.pp_model == "evolving"
 
     @property
     def law(self) -> laws.Law:
@@ -159,6 +175,26 @@ def default_spacing(p: Params, release_area: float, cell: float) -> float:
     return min(cell, math.sqrt(release_area / p.target_count))
 
 
+def _check_pore_pressure(ro: dict, has_bed: bool, file: str | None) -> None:
+    """Cross-key rules of runout.pore_pressure (the schema holds the single-key bounds)."""
+    pp, fr = ro["pore_pressure"], ro["friction"]
+    if "entrained_ratio" in pp and not has_bed:
+        raise InputError("needs the scene's erodible_bed block (the ratio of entrained bed material)", file=file,
+                         key="runout.pore_pressure.entrained_ratio")
+    if pp["model"] != "evolving":
+        return
+    if laws.law_of(fr).model not in ("manning_coulomb", "voellmy"):
+        raise InputError(f"evolving needs a Coulomb part: runout.friction.model manning_coulomb or voellmy, "
+                         f"got {fr['model']}", file=file, key="runout.pore_pressure.model")
+    if fr["pore_pressure_ratio"] != 0.0:
+        raise InputError("must be 0 with runout.pore_pressure.model evolving (the particles carry their own "
+                         "ratio; give its start as runout.pore_pressure.initial_ratio)", file=file,
+                         key="runout.friction.pore_pressure_ratio")
+    if pp["fluid_density"] > ro["density"]:
+        raise InputError(f"must not exceed runout.density ({ro['density']:g} kg m-3): the hydrostatic ratio "
+                         f"rho_f / rho would exceed 1", file=file, key="runout.pore_pressure.fluid_density")
+
+
 def _check(ro: dict, file: str | None) -> None:
     pa, ti = ro["particles"], ro["time"]
     for key in ("split_stretch_ratio", "split_ahead_ratio"):
@@ -174,6 +210,7 @@ def from_scene(scene: dict) -> Params:
     # validated again on its own: fills the defaults of every nested block
     ro = validate(scene.get("runout") or {}, "runout.schema.yaml", scene.get("_file", "<scene>"))
     _check(ro, scene.get("_file"))
+    _check_pore_pressure(ro, bool(scene.get("erodible_bed")), scene.get("_file"))
     bed = scene.get("erodible_bed")
     bed = {**BED_DEFAULTS, **bed} if bed else None
     kw = {}
@@ -189,9 +226,12 @@ def from_scene(scene: dict) -> Params:
     law, p0, p1 = law_parameters(ro["friction"], scene)
     k_expand, k_compress = earth_pressure(ro["earth_pressure"])
     p = Params(**kw, model=law.code, p0=p0, p1=p1, k_expand=k_expand, k_compress=k_compress,
-               ell_by_number=ro["particles"]["smoothing_length_from"] == "number_density")
+               ell_by_number=ro["particles"]["smoothing_length_from"] == "number_density",
+               pp_constant=float(ro["friction"]["pore_pressure_ratio"]) if law.model in ("manning_coulomb", "voellmy")
+               else 0.0)
     if bed:
         p.bed_tan_phi = math.tan(math.radians(bed["friction_angle_deg"]))
+        p.pp_entrained = float(ro["pore_pressure"].get("entrained_ratio", bed["pore_pressure_ratio"]))
         if p.bed_density != p.rho:
             import logging
 

@@ -18,8 +18,10 @@ from dfpipe.dispatch import jit, particle_loop
 # LAREA: the area per particle its smoothing length gave (ell^2 / factor^2, factor the smoothing
 # factor) right after its creation (< 0 until the first depth pass sets it), the reference of the
 # isolation test
-X, Y, UX, UY, UZ, VOL, D, ELL, DIV, AREA, PERP, VREF, LAREA = range(13)
-N_STATE_ROWS = 13
+# LAM: the basal pore-pressure ratio p_b / (rho g_n h) the particle's material carries (pore_pressure;
+# the constant ratio, unused, with runout.pore_pressure.model constant)
+X, Y, UX, UY, UZ, VOL, D, ELL, DIV, AREA, PERP, VREF, LAREA, LAM = range(14)
+N_STATE_ROWS = 14
 
 # The state rows the neighbour passes and the kick read (views into one state array)
 Rows = namedtuple("Rows", "x y ux uy uz vol d ell div")

@@ -132,10 +132,18 @@ def max_rate(ux, uy, uz, ell, snd, fx, fy, n, out):
         out[i] = max((snd[i] + s) / ell[i], math.sqrt(f / ell[i]))
 
 
+@nb.njit(inline="always")
+def with_factor(law, f):
+    """The law with its rate-independent part p0 times f (the per-particle effective-stress factor
+    1 - lambda of the evolving pore pressure, ``pore_pressure``; 1 otherwise)."""
+    return BasalLaw(law.code, law.p0 * f, law.p1, law.rho, law.g, law.h_min)
+
+
 @particle_loop()
-def kick(ux, uy, uz, fx, fy, bed_at, h, n, dt, law):
+def kick(ux, uy, uz, fx, fy, bed_at, h, n, dt, law, fric):
     """u <- friction(u + dt (gravity along the bed + pressure)), in 3-D tangent vectors;
-    bed_at: the bed at the particles (``bed.BedSample``), law: ``BasalLaw``.
+    bed_at: the bed at the particles (``bed.BedSample``), law: ``BasalLaw``; fric: per particle,
+    the factor on the law's p0 (``with_factor``).
 
     The horizontal force (fx, fy) is a horizontal gradient; mapped to the bed surface
     it becomes (I - grad b grad b^T cos^2(theta)) f, lifted to 3-D with z = f . grad b.
@@ -158,7 +166,7 @@ def kick(ux, uy, uz, fx, fy, bed_at, h, n, dt, law):
         b = uy[i] + dt * ay
         c = uz[i] + dt * az
         s = math.sqrt(a * a + b * b + c * c)
-        snew = implicit_speed(law, s, dt, gn[i], max(h[i], h_min))
+        snew = implicit_speed(with_factor(law, fric[i]), s, dt, gn[i], max(h[i], h_min))
         f = snew / s if snew > 0.0 else 0.0
         ux[i] = a * f
         uy[i] = b * f
@@ -166,7 +174,7 @@ def kick(ux, uy, uz, fx, fy, bed_at, h, n, dt, law):
 
 
 @particle_loop()
-def entrainment_demand(ux, uy, uz, vol, h, bed_at, n, dt, law, bed, demand):
+def entrainment_demand(ux, uy, uz, vol, h, bed_at, n, dt, law, bed, demand, fric):
     """Volume each particle would entrain this step (eq. 8 of Dolojan et al. 2026):
 
     E = (tau_b - tau_yield) / (rho_bed u_b),  tau_b = rho h (A + B s + C s^2) (or the
@@ -175,7 +183,7 @@ def entrainment_demand(ux, uy, uz, vol, h, bed_at, n, dt, law, bed, demand):
     u_b = beta s; volume E dt V / h (eq. 11: the particle's bed area is V / h).
     Zero below u_min (the rate has u_b in its denominator), where tau_b <= tau_yield,
     and where the cell has no erodible depth left. bed_at: ``bed.BedSample``; law: ``BasalLaw``;
-    bed: ``BedStrength``.
+    bed: ``BedStrength``; fric: the per-particle factor on the law's p0 (``with_factor``).
     """
     gn, cell = bed_at.gn, bed_at.cell
     left, tan_bed, cohesion, lam, rho_bed = bed.left, bed.tan_phi, bed.cohesion, bed.pore_pressure_ratio, bed.density
@@ -188,7 +196,7 @@ def entrainment_demand(ux, uy, uz, vol, h, bed_at, n, dt, law, bed, demand):
         if s <= u_min:
             continue
         hi = max(h[i], h_min)
-        tau_b = basal_stress(law, gn[i], hi, s)
+        tau_b = basal_stress(with_factor(law, fric[i]), gn[i], hi, s)
         tau_y = cohesion + (1.0 - lam) * rho * gn[i] * hi * tan_bed
         if tau_b > tau_y:
             e = (tau_b - tau_y) / (rho_bed * beta * s)

@@ -22,8 +22,8 @@ import numpy as np
 from dfpipe import dispatch
 from dfpipe.dispatch import jit, particle_loop
 from dfpipe.errors import SolverError
-from dfpipe.runout import bed, maps, particles, physics, sph
-from dfpipe.runout.particles import AREA, D, DIV, ELL, LAREA, N_STATE_ROWS, PERP, UX, UY, UZ, VOL, VREF, X, Y
+from dfpipe.runout import bed, maps, particles, physics, pore_pressure, sph
+from dfpipe.runout.particles import AREA, D, DIV, ELL, LAM, LAREA, N_STATE_ROWS, PERP, UX, UY, UZ, VOL, VREF, X, Y
 from dfpipe.runout.params import Params, default_spacing
 
 
@@ -47,14 +47,15 @@ def _lower_bed(b, elev0, eroded, touched, nt, area):
 
 
 def _bed_cosine(sv, n, fields, terrain, g):
-    """cos(theta) of the current bed at the particles, for snapshot thickness h = d cos(theta).
+    """The current bed at the particles (``bed.BedSample``): cos(theta) for the snapshot thickness
+    h = d cos(theta), and g_n for the basal pore pressure at the gauges.
     Not taken from the step's buffers: particles split in the last step before an output have
     none there. bed.sample re-projects the velocities it is given, so it gets copies."""
     scratch = np.zeros((5, n))
     out = bed.BedSample(scratch[0], scratch[1], scratch[2], scratch[3], scratch[4], np.zeros(n, dtype=np.int64))
     bed.sample(sv[X, :n], sv[Y, :n], sv[UX, :n].copy(), sv[UY, :n].copy(), sv[UZ, :n].copy(), n, fields,
                terrain, g, out)
-    return out.nz
+    return out
 
 
 def _rest_reason(outflow: float, on_terrain: float) -> str:
@@ -101,6 +102,7 @@ class Record:
     particles: list = field(default_factory=list)
     kinetic_energy: list = field(default_factory=list)
     gauge_discharge: list = field(default_factory=list)
+    pore_pressure: list = field(default_factory=list)  # volume-weighted basal pore pressure (kPa), with gauges
     snapshots: list = field(default_factory=list)
 
 
@@ -134,7 +136,8 @@ class Buffers:
     the kernels' argument records over them (rebuilt when the arrays are replaced)."""
 
     TEMP = ("b", "bx", "by", "nz", "gn", "h", "k", "pc", "snd", "fx", "fy", "rate", "resid",
-            "demand", "xold", "yold", "speed", "omega", "psi", "sxx", "syy", "sxy", "il", "kf", "pf", "qf", "iv")
+            "demand", "xold", "yold", "speed", "omega", "psi", "sxx", "syy", "sxy", "il", "kf", "pf", "qf", "iv",
+            "fric", "vol0")
 
     def __init__(self, cap: int):
         self.cap = cap
@@ -221,6 +224,7 @@ class Runout:
         self.valid_flat = valid.ravel().astype(np.int8)
         self._seed(grid, valid, release, normal_z)
         self.law = physics.BasalLaw(p.model, p.p0, p.p1, p.rho, p.g, p.h_min)
+        self.pore_law = pore_pressure.PoreLaw(p.pp_diffusivity, p.pp_fluid_density / p.rho, p.pp_dilatancy, p.h_min)
         self._books(valid, erodible)
         self._gauges(gauge_mask, gauge_lines)
         self.rec = Record()
@@ -261,6 +265,7 @@ class Runout:
         s[PERP, :n] = spacing
         s[VREF, :n] = pv
         s[LAREA, :n] = -1.0
+        s[LAM, :n] = p.pp_initial if p.pp_evolving else p.pp_constant
         self.initial_volume = float(s[VOL, :n].sum())
         self.ell_cap = p.ell_ratio * ell0
         self.ell_floor = p.ell_floor_ratio * ell0
@@ -387,13 +392,27 @@ class Runout:
         """Entrainment demand at the pre-kick speed, the kick with implicit friction, then the
         entrainment itself (volume, momentum, bed lowering)."""
         p, buf, s, n, dt = self.p, self.buf, self.buf.state, self.n, self.dt
+        evolving = p.pp_evolving
+        if evolving:  # Coulomb on the effective stress of each particle's own ratio
+            pore_pressure.friction_factor(s[LAM], n, buf.fric)
+        else:  # the constant ratio is in the law's p0
+            buf.fric[:n] = 1.0
         if self.entrain:
             physics.entrainment_demand(s[UX], s[UY], s[UZ], s[VOL], buf.h, buf.bed_at, n, dt, self.law,
-                                       self.bed_strength, buf.demand)
-        physics.kick(s[UX], s[UY], s[UZ], buf.fx, buf.fy, buf.bed_at, buf.h, n, dt, self.law)
+                                       self.bed_strength, buf.demand, buf.fric)
+        if evolving:  # Strang splitting: half the step's pore-pressure change before the kick, half after
+            pore_pressure.evolve(s[LAM], buf.h, s[UX], s[UY], s[UZ], n, 0.5 * dt, self.pore_law)
+            pore_pressure.friction_factor(s[LAM], n, buf.fric)
+        physics.kick(s[UX], s[UY], s[UZ], buf.fx, buf.fy, buf.bed_at, buf.h, n, dt, self.law, buf.fric)
+        if evolving:
+            pore_pressure.evolve(s[LAM], buf.h, s[UX], s[UY], s[UZ], n, 0.5 * dt, self.pore_law)
         if self.entrain:
+            if evolving:
+                buf.vol0[:n] = s[VOL, :n]
             nt, _ = physics.apply_entrainment(buf.demand, buf.cell, s[VOL], s[UX], s[UY], s[UZ], n,
                                               self.bed_strength.left, self.eroded, self.touched, self.cell_demand)
+            if evolving and nt:
+                pore_pressure.mix_entrained(s[LAM], buf.vol0, s[VOL], n, p.pp_entrained)
             if nt:
                 _lower_bed(self.b, self.elev0, self.eroded, self.touched, nt, self.area)
                 bed.update_cells(self.b, self.fields, self.touched, nt, self.terrain.dx, self.terrain.dy,
@@ -484,12 +503,21 @@ class Runout:
         span = t - self.last_out_t
         rec.gauge_discharge.append(self.gauge_flux[:self.ngauge] / span if span > 0 else np.zeros(self.ngauge))
         self.gauge_flux[:] = 0.0
+        if self.ngauge or self.snapshots:
+            at = _bed_cosine(sv, n, self.fields, self.terrain, p.g)
+        if self.ngauge:  # basal pore pressure p_b = lambda rho g_n h, volume-weighted per cell (kPa)
+            pb = np.empty(n)
+            pore_pressure.basal_pressure(sv[LAM], sv[D, :n] * at.nz, at.gn, n, p.rho, pb)
+            vol_grid, pbw = np.zeros(self.shape), np.zeros(self.shape)
+            maps.to_grid(sv[X], sv[Y], sv[VOL], sv[ELL], pb, n, self.terrain, vol_grid, pbw)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                rec.pore_pressure.append(np.where(vol_grid > 0, pbw / np.where(vol_grid > 0, vol_grid, 1.0), 0.0))
         if self.snapshots:
             rec.snapshots.append({"time": t, "x": sv[X, :n].copy(), "y": sv[Y, :n].copy(),
                                   "ux": sv[UX, :n].copy(), "uy": sv[UY, :n].copy(),
                                   "uz": sv[UZ, :n].copy(), "volume": sv[VOL, :n].copy(),
-                                  "thickness": sv[D, :n] * _bed_cosine(sv, n, self.fields, self.terrain, p.g),
-                                  "depth": sv[D, :n].copy()})
+                                  "thickness": sv[D, :n] * at.nz,
+                                  "depth": sv[D, :n].copy(), "pore_pressure_ratio": sv[LAM, :n].copy()})
 
     def _log(self, final: bool = False) -> None:
         if self.progress is not None:
