@@ -80,7 +80,7 @@ def test_relaxing_pore_pressure_brings_a_layer_to_the_edge_of_motion():
     u_exact = float(np.trapezoid(acc, tt))
     end = snaps[2]
     u = float(np.median(speeds(end)[centre(end)]))
-    assert u == pytest.approx(u_exact, rel=0.03), (u, u_exact)
+    assert u == pytest.approx(u_exact, rel=0.005), (u, u_exact)  # measured 1.5e-4 (Strang split; 4.4 % lagged)
 
 
 def erodible_case(pore, end_time=2.0, bed_lambda=0.9):

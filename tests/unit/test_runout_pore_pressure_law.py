@@ -63,7 +63,7 @@ def test_relaxation_rate_is_that_of_1d_consolidation():
     h, D, t = 0.2, 1e-3, 8.0  # 1.23 e-folds
     ref = consolidation_basal_excess(h, D, t)
     law = PoreLaw(D, 0.0, 0.0, H_MIN)
-    assert step_ratio(1.0, t, h, 0.0, law) == pytest.approx(ref, rel=2e-4)
+    assert step_ratio(1.0, t, h, 0.0, law) == pytest.approx(ref, rel=1e-5)  # measured 2.5e-6 (200 cells)
 
 
 def test_uniform_excess_diffusion_series_tends_to_the_leading_mode():
