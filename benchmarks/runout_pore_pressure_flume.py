@@ -9,6 +9,7 @@ Protocol (each stage writes its files under benchmarks/results/pore_pressure_flu
                        friction_angle_deg (evolving pore pressure, manning_n = 0) on the same stations:
                        thickness, arrival and basal pore pressure (pbed)
   calibrate_evolving40 the same with the grain friction fixed at 40 deg (D-Claw's flume value): lambda_0 and D
+  calibrate_evolving_manning  40 deg grains, lambda_0, D and a Manning n (velocity-dependent resistance)
   final                the optima rerun at spacing 0.1 m (and 0.2 m) on the full 30 s, with wall times
   erodible             the 6 m3 erodible-bed scene (config/scenes/flume_erodible.yaml) with the calibrated
                        constant and evolving laws (bed lambda 0.8 enters the particles on entrainment)
@@ -27,7 +28,6 @@ import argparse
 import copy
 import csv
 import json
-import math
 import os
 import subprocess
 import sys
@@ -64,6 +64,14 @@ FITS = {
                    "parameters": {"runout.pore_pressure.initial_ratio": [0.3, 1.0],
                                   "runout.pore_pressure.hydraulic_diffusivity": [1e-5, 1e-2]}, "pore_pressure": True,
                    "budget": {"scan_points": 8, "max_evaluations": 12, "max_restarts": 0}},
+    # 40 deg grains with a velocity-dependent (Manning) resistance beside the evolving pore pressure: lets the fit
+    # keep lambda near the measured ratio and still lose the momentum the flume loses (walls, collisions)
+    "evolving_manning": {"friction": {**BASE, "friction_angle_deg": 40.0},
+                         "pore": {"model": "evolving", "initial_ratio": 0.8, "hydraulic_diffusivity": 1e-3},
+                         "parameters": {"runout.pore_pressure.initial_ratio": [0.5, 1.0],
+                                        "runout.pore_pressure.hydraulic_diffusivity": [1e-6, 3e-3],
+                                        "runout.friction.manning_n": [0.0, 0.1]}, "pore_pressure": True,
+                         "budget": {"scan_points": 8, "max_evaluations": 16, "max_restarts": 0}},
 }
 
 
@@ -146,6 +154,7 @@ def series(name: str, fr: dict, pore: dict | None, spacing: float, end_time: flo
     from dfpipe.terrain.build import build_terrain
 
     scene = validate(scene_for(fr, pore, spacing, end_time), "scene.schema.yaml", "benchmark")
+    scene["_file"] = "benchmarks/runout_pore_pressure_flume.py"
     terrain = build_terrain(scene)
     t0 = time.perf_counter()
     res = simulate(terrain, scene)
