@@ -82,6 +82,8 @@ NON_FINITE = [
     ("terrain.origin.0", NAN), ("runout.stop_at_rest.min_time", INF), ("runout.max_speed", INF),
     ("reservoir.debris.tau_B", INF), ("reservoir.water_level", NAN), ("reservoir.numerics.l0", NAN),
     ("erodible_bed.friction_angle_deg", NAN), ("erodible_bed.areas.0.depth", INF),
+    ("runout.pore_pressure.hydraulic_diffusivity", INF), ("runout.pore_pressure.hydraulic_diffusivity", NAN),
+    ("runout.pore_pressure.initial_ratio", NAN), ("runout.pore_pressure.dilatancy_coefficient", -INF),
 ]
 
 

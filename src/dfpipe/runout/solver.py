@@ -4,8 +4,9 @@ modules, one concern each).
 A step, one method per phase: drop particles that left the terrain (outflow) and sort the rest
 into cell order (``_outflow_and_sort``) -> sample the bed (re-project velocities), depth and
 smoothing-length Newton iteration, earth pressure (``_depth``) -> forces and the CFL time step
-(``_forces_and_time_step``) -> entrainment demand, kick with implicit friction, entrainment
-(volume, momentum, bed lowering) (``_friction_and_entrainment``) -> blow-up guard, peaks, drift
+(``_forces_and_time_step``) -> entrainment demand, kick with implicit friction (with the evolving
+pore pressure: half its step before the kick, half after), entrainment (volume, momentum, bed
+lowering, the entrained material's pore pressure) (``_friction_and_entrainment``) -> blow-up guard, peaks, drift
 and gauge crossings (``_guards_and_peaks``) -> splitting (``_split``) -> time, rest test and the
 output at output times (``_advance``, ``_output``).
 """
