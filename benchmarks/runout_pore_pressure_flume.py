@@ -10,6 +10,8 @@ Protocol (each stage writes its files under benchmarks/results/pore_pressure_flu
                        thickness, arrival and basal pore pressure (pbed)
   calibrate_evolving40 the same with the grain friction fixed at 40 deg (D-Claw's flume value): lambda_0 and D
   calibrate_evolving_manning  40 deg grains, lambda_0, D and a Manning n (velocity-dependent resistance)
+  calibrate_evolving_pbed     40 deg grains, lambda_0 and D fitted to the pore pressure alone (the pressure as
+                       measured: what it does to arrival and thickness)
   final                the optima rerun at spacing 0.1 m (and 0.2 m) on the full 30 s, with wall times
   erodible             the 6 m3 erodible-bed scene (config/scenes/flume_erodible.yaml) with the calibrated
                        constant and evolving laws (bed lambda 0.8 enters the particles on entrainment)
@@ -48,6 +50,8 @@ CAL_STATIONS = (32.0, 66.0)
 CAL_END = 18.0  # s: the rough bed's passage at 66 m is mostly over by then
 OBS_DT = 0.2  # s between observation rows (the means are smooth on that scale)
 CAL_SPACING = 0.2
+RHO = 2000.0  # runout.density of the flume scene (kg m-3)
+COS31 = 0.8571673007021123  # cos(31 deg), the flume slope to s = 78 m
 BASE = {"model": "manning_coulomb", "manning_n": 0.0}
 FITS = {
     "constant": {"friction": {**BASE, "friction_angle_deg": 22.0}, "pore": None,
@@ -72,7 +76,22 @@ FITS = {
                                         "runout.pore_pressure.hydraulic_diffusivity": [1e-6, 3e-3],
                                         "runout.friction.manning_n": [0.0, 0.1]}, "pore_pressure": True,
                          "budget": {"scan_points": 8, "max_evaluations": 16, "max_restarts": 0}},
+    # the pore pressure as measured: 40 deg grains, lambda_0 and D fitted to pbed alone (thickness and arrival
+    # weights 0), to see what the measured pore pressure does to arrival and thickness
+    "evolving_pbed": {"friction": {**BASE, "friction_angle_deg": 40.0},
+                      "pore": {"model": "evolving", "initial_ratio": 0.8, "hydraulic_diffusivity": 1e-3},
+                      "parameters": {"runout.pore_pressure.initial_ratio": [0.5, 1.0],
+                                     "runout.pore_pressure.hydraulic_diffusivity": [1e-6, 5e-3]}, "pore_pressure": True,
+                      "weights": {"thickness": 0.0, "arrival": 0.0, "pore_pressure": 1.0},
+                      "budget": {"scan_points": 8, "max_evaluations": 12, "max_restarts": 0}},
 }
+
+
+# runs at set parameters (not fitted), rerun by `final --runs NAME`: the scan point of calibrate_evolving_pbed
+# with the highest ratio (point 1: lambda_0 0.925, D 4.66e-3), the pore pressure near the measured one
+FIXED = {"evolving_high_lambda": ({**BASE, "friction_angle_deg": 40.0},
+                                  {"model": "evolving", "initial_ratio": 0.9252927335910499,
+                                   "hydraulic_diffusivity": 0.004656898658900521})}
 
 
 def scene_for(friction: dict, pore: dict | None, spacing: float, end_time: float) -> dict:
@@ -115,8 +134,8 @@ def calibrate(name: str, threads: int) -> None:
     folder.mkdir(parents=True, exist_ok=True)
     write_yaml(folder / "scene.yaml", scene_for(fit["friction"], fit["pore"], CAL_SPACING, CAL_END))
     observations_csv(folder / "observations.csv", measured(), fit["pore_pressure"])
-    cal = {"parameters": fit["parameters"], "observations": {"gauges": "observations.csv"},
-           "weights": {"thickness": 1.0, "arrival": 1.0, "pore_pressure": 1.0 if fit["pore_pressure"] else 0.0},
+    weights = fit.get("weights", {"thickness": 1.0, "arrival": 1.0, "pore_pressure": 1.0 if fit["pore_pressure"] else 0.0})
+    cal = {"parameters": fit["parameters"], "observations": {"gauges": "observations.csv"}, "weights": weights,
            "method": "Nelder-Mead", "seed": 0, **fit["budget"]}
     write_yaml(folder / "calibrate.yaml", cal)
     cmd = [sys.executable, "-m", "dfpipe", "calibrate", "calibrate.yaml", "--scene", "scene.yaml", "-o", "result.yaml",
@@ -138,7 +157,9 @@ def calibrate(name: str, threads: int) -> None:
 
 
 def optimum(name: str) -> tuple[dict, dict | None]:
-    """(friction, pore_pressure) blocks at a calibration's optimum."""
+    """(friction, pore_pressure) blocks at a calibration's optimum (or of a FIXED run)."""
+    if name in FIXED:
+        return copy.deepcopy(FIXED[name])
     fit = FITS[name]
     res = json.loads((OUT / f"calibrate_{name}" / "summary.json").read_text())
     fr, pore = copy.deepcopy(fit["friction"]), copy.deepcopy(fit["pore"])
@@ -168,32 +189,38 @@ def series(name: str, fr: dict, pore: dict | None, spacing: float, end_time: flo
             "pore_pressure_kpa": {g: ds["gauge_pore_pressure"].values[k].tolist() for k, g in enumerate(names)}}
 
 
-def final(spacings=(0.2, 0.1)) -> None:
-    runs = []
+def final(spacings=(0.2, 0.1), names=None) -> None:
+    """The optima's series; with ``names``, those runs are (re)done and the others kept from final.json."""
+    path = OUT / "final.json"
+    runs = [r for r in json.loads(path.read_text()) if r["run"] not in names] if names and path.exists() else []
     for sp in spacings:
-        for name in FITS:
-            if not (OUT / f"calibrate_{name}" / "summary.json").exists():
+        for name in names or (*FITS, *FIXED):
+            if name not in FIXED and not (OUT / f"calibrate_{name}" / "summary.json").exists():
                 continue
             fr, pore = optimum(name)
             r = series(name, fr, pore, sp)
             print(name, sp, f"{r['wall_s']:.1f} s", flush=True)
             runs.append(r)
-    (OUT / "final.json").write_text(json.dumps(runs))
+    path.write_text(json.dumps(runs))
 
 
-def erodible() -> None:
+def erodible(names=("constant", "evolving")) -> None:
     from dfpipe.calibrate.objective import crossing_time
     from dfpipe.runout.simulate import simulate
     from dfpipe.scene import load_scene
     from dfpipe.terrain.build import build_terrain
 
-    out = []
+    path = OUT / "erodible.json"
+    out = [r for r in json.loads(path.read_text()) if r["run"] not in names] if path.exists() else []
     base = load_scene(ROOT / "config" / "scenes" / "flume_erodible.yaml")
     terrain = build_terrain(base)
-    for name in ("constant", "evolving"):
-        if not (OUT / f"calibrate_{name}" / "summary.json").exists():
+    for name in names:
+        if name == "as_configured":  # the scene's own friction (Dolojan et al.'s n 0.03, 8 deg), constant
+            fr, pore = dict(base["runout"]["friction"]), None
+        elif not (OUT / f"calibrate_{name}" / "summary.json").exists():
             continue
-        fr, pore = optimum(name)
+        else:
+            fr, pore = optimum(name)
         scene = copy.deepcopy(base)
         scene["runout"]["friction"] = {**scene["runout"]["friction"], **fr}
         if pore:
@@ -212,7 +239,7 @@ def erodible() -> None:
                                 "peak_pore_pressure_kpa": float(ds["gauge_pore_pressure"].values[k].max())}
         print(json.dumps(rec), flush=True)
         out.append(rec)
-    (OUT / "erodible.json").write_text(json.dumps(out))
+    path.write_text(json.dumps(out))
 
 
 def metrics(t_sim, h_sim, p_sim, st) -> dict:
@@ -229,11 +256,22 @@ def metrics(t_sim, h_sim, p_sim, st) -> dict:
         sel = slice(wet[0], wet[-1] + 1)
         ps = np.interp(st.t[sel], np.asarray(t_sim), np.asarray(p_sim), left=0.0, right=float(p_sim[-1]))
         ref = float(np.trapezoid(np.abs(pb[sel]), st.t[sel]))
+        sig = st.data["sigma_kpa"][sel]
+        hs = np.interp(st.t[sel], np.asarray(t_sim), np.asarray(h_sim), left=0.0, right=float(h_sim[-1]))
+        sig_sim = 1e-3 * RHO * 9.81 * COS31 * hs  # total normal stress of the simulated thickness
+        out.update(ratio_obs=float(np.sum(pb[sel]) / np.sum(sig)), ratio_sim=float(np.sum(ps) / np.sum(sig_sim)),
+                   sigma_over_rho_g_h_obs=float(np.sum(sig) / np.sum(1e-3 * RHO * 9.81 * COS31 * st.h[sel])))
         out.update(pore_peak_obs_kpa=float(pb.max()), pore_peak_sim_kpa=float(np.max(p_sim)),
                    pore_peak_err=(float(np.max(p_sim)) - float(pb.max())) / float(pb.max()),
                    pore_mean_obs_kpa=float(np.mean(pb[sel])), pore_mean_sim_kpa=float(np.mean(ps)),
                    pore_L1_rel=float(np.trapezoid(np.abs(ps - pb[sel]), st.t[sel])) / ref)
     return out
+
+
+def cal_weights(name: str) -> dict:
+    import yaml
+
+    return yaml.safe_load((OUT / f"calibrate_{name}" / "calibrate.yaml").read_text())["weights"]
 
 
 def report() -> None:
@@ -268,20 +306,29 @@ def report() -> None:
     for n, f in fits.items():
         pars = "; ".join(f"{k.split('.')[-1]} = {v['value']:.4g} (Hessian std {v['std_hessian']:.2g}, 68 % range "
                          f"{v['range68'][0]:.3g}-{v['range68'][1]:.3g})" for k, v in f["parameters"].items())
-        L.append(f"- **{n}**: `{f['command']}`; {FITS[n]['budget']}; {f['evaluations']} runouts in {f['wall_s']:.0f} s; "
+        L.append(f"- **{n}**: `{f['command']}`; parameters {json.dumps(FITS[n]['parameters'])}, fixed friction "
+                 f"{json.dumps(FITS[n]['friction'])}; weights {json.dumps(cal_weights(n))}; "
+                 f"{FITS[n]['budget']}; {f['evaluations']} runouts in {f['wall_s']:.0f} s; "
                  f"S = {f['objective']:.4g} over {f['residuals']} residuals; refinement: {f['refinement']}; {pars}")
     L += ["", "## Smooth bed (not calibrated on) and rough bed, side by side", "",
           "| run | spacing (m) | wall (s) | bed | s (m) | arrival obs / sim (s), err | peak h obs / sim (m), err | "
-          "h L1 rel | pbed peak obs / sim (kPa) | pbed mean obs / sim (kPa) | pbed L1 rel |",
-          "|---|---|---|---|---|---|---|---|---|---|---|"]
+          "h L1 rel | pbed peak obs / sim (kPa) | pbed mean obs / sim (kPa) | pbed L1 rel | pbed / sigma obs / sim |",
+          "|---|---|---|---|---|---|---|---|---|---|---|---|"]
     for r in sorted(table, key=lambda r: (r["bed"] != "smooth", r["spacing"], r["station_m"], r["run"])):
         pp = (f"{r['pore_peak_obs_kpa']:.2f} / {r['pore_peak_sim_kpa']:.2f} | {r['pore_mean_obs_kpa']:.2f} / "
-              f"{r['pore_mean_sim_kpa']:.2f} | {r['pore_L1_rel']:.2f}") if "pore_L1_rel" in r else "| |"
+              f"{r['pore_mean_sim_kpa']:.2f} | {r['pore_L1_rel']:.2f} | {r['ratio_obs']:.2f} / {r['ratio_sim']:.2f}"
+              ) if "pore_L1_rel" in r else "| | |"
         L.append(f"| {r['run']} | {r['spacing']:g} | {r['wall_s']:.1f} | {r['bed']} | {r['station_m']:g} | "
                  f"{r['arrival_obs_s']:.2f} / {r['arrival_sim_s']:.2f}, {100 * r['arrival_err']:+.1f} % | "
                  f"{r['peak_obs_m']:.3f} / {r['peak_sim_m']:.3f}, {100 * r['peak_err']:+.1f} % | "
                  f"{r['thickness_L1_rel']:.2f} | {pp} |")
-    L += ["", "Target on the smooth bed: arrival within 20 % and peak thickness within 30 % at 32 and 66 m.", ""]
+    L += ["", "pbed / sigma: sum of pbed over sum of sigma over the measured passage; simulated: sum of gauge_pore_pressure "
+          "over sum of rho g cos(31 deg) gauge_thickness (a ratio near the run's lambda). Measured sigma over rho g cos h "
+          "(rho 2000 kg m-3): " + "; ".join(sorted({f"{r['bed']} {r['station_m']:g} m {r['sigma_over_rho_g_h_obs']:.2f}"
+                                                     for r in table if "sigma_over_rho_g_h_obs" in r})) + " (the smooth-bed "
+          "sensors read 2-4 times the weight of the measured thickness, so their pbed is no pore pressure of that "
+          "thickness; docs/runout.md).", "",
+          "Target on the smooth bed: arrival within 20 % and peak thickness within 30 % at 32 and 66 m.", ""]
     for sp in sorted({r["spacing"] for r in table}):
         for n in fits:
             rows = [r for r in table if r["run"] == n and r["spacing"] == sp and r["bed"] == "smooth"]
@@ -308,6 +355,8 @@ def main() -> None:
     ap.add_argument("--stage", required=True)
     ap.add_argument("--threads", type=int, default=1)
     ap.add_argument("--spacings", default="0.2,0.1")
+    ap.add_argument("--runs", default=None, help="final, erodible: the calibrations to run (erodible default: "
+                    "constant,evolving; final default: all, replacing final.json)")
     args = ap.parse_args()
     from dfpipe.runtime import set_threads
 
@@ -315,9 +364,9 @@ def main() -> None:
     if args.stage.startswith("calibrate_"):
         calibrate(args.stage.partition("_")[2], args.threads)
     elif args.stage == "final":
-        final(tuple(float(s) for s in args.spacings.split(",")))
+        final(tuple(float(s) for s in args.spacings.split(",")), tuple(args.runs.split(",")) if args.runs else None)
     elif args.stage == "erodible":
-        erodible()
+        erodible(tuple((args.runs or "constant,evolving").split(",")))
     elif args.stage == "report":
         report()
     else:
