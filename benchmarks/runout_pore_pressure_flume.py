@@ -326,7 +326,7 @@ def report() -> None:
           "over sum of rho g cos(31 deg) gauge_thickness (a ratio near the run's lambda). Measured sigma over rho g cos h "
           "(rho 2000 kg m-3): " + "; ".join(sorted({f"{r['bed']} {r['station_m']:g} m {r['sigma_over_rho_g_h_obs']:.2f}"
                                                      for r in table if "sigma_over_rho_g_h_obs" in r})) + " (the smooth-bed "
-          "sensors read 2-4 times the weight of the measured thickness, so their pbed is no pore pressure of that "
+          "sensors read 1.6-2.7 times the weight of the measured thickness, so their pbed is no pore pressure of that "
           "thickness; docs/runout.md).", "",
           "Target on the smooth bed: arrival within 20 % and peak thickness within 30 % at 32 and 66 m.", ""]
     for sp in sorted({r["spacing"] for r in table}):
