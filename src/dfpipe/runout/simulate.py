@@ -52,7 +52,8 @@ def _field(terrain: xr.Dataset | Fields, name: str, file: str, required: bool = 
 # Peak memory of the runout (dfpipe.limits), measured with rss on a 4000 x 1000 cell plane
 # (3 and 11 output frames) and from the particle buffers, rounded up:
 BYTES_PER_CELL = 200  # the bed fields, peak maps, entrainment books (about 150 B measured)
-BYTES_PER_CELL_FRAME = 80  # depth and speed per output time, stacked into the dataset (62 B)
+BYTES_PER_CELL_FRAME = 80  # depth and speed per output time, stacked into the dataset (62 B; with gauges
+# 8 B more: the basal pore-pressure grid the gauges read, not remeasured)
 BYTES_PER_PARTICLE = 1200  # two state copies and the scratch arrays at twice the count (980 B)
 BYTES_PER_LATTICE_POINT = 64  # the seeding lattice over the release's bounding box
 BYTES_PER_SNAPSHOT_PARTICLE = 160  # --particles: 8 float64 per particle and output time, copied once
