@@ -10,6 +10,7 @@ Protocol (each stage writes its files under benchmarks/results/pore_pressure_flu
                        thickness, arrival and basal pore pressure (pbed)
   calibrate_evolving40 the same with the grain friction fixed at 40 deg (D-Claw's flume value): lambda_0 and D
   calibrate_evolving_manning  40 deg grains, lambda_0, D and a Manning n (velocity-dependent resistance)
+  calibrate_evolving_dilatancy  40 deg grains, lambda_0, D and the dilatancy coefficient
   calibrate_evolving_pbed     40 deg grains, lambda_0 and D fitted to the pore pressure alone (the pressure as
                        measured: what it does to arrival and thickness)
   final                the optima rerun at spacing 0.1 m (and 0.2 m) on the full 30 s, with wall times
@@ -84,6 +85,15 @@ FITS = {
                                      "runout.pore_pressure.hydraulic_diffusivity": [1e-6, 5e-3]}, "pore_pressure": True,
                       "weights": {"thickness": 0.0, "arrival": 0.0, "pore_pressure": 1.0},
                       "budget": {"scan_points": 8, "max_evaluations": 12, "max_restarts": 0}},
+    # 40 deg grains, lambda_0, D and the dilatancy coefficient c: dilation drains the thin, fast front
+    # (c |u| / h is largest there) while the thick body keeps its pressure
+    "evolving_dilatancy": {"friction": {**BASE, "friction_angle_deg": 40.0},
+                           "pore": {"model": "evolving", "initial_ratio": 0.8, "hydraulic_diffusivity": 1e-3,
+                                    "dilatancy_coefficient": 0.0},
+                           "parameters": {"runout.pore_pressure.initial_ratio": [0.5, 1.0],
+                                          "runout.pore_pressure.hydraulic_diffusivity": [1e-5, 3e-3],
+                                          "runout.pore_pressure.dilatancy_coefficient": [0.0, 0.05]},
+                           "pore_pressure": True, "budget": {"scan_points": 8, "max_evaluations": 16, "max_restarts": 0}},
 }
 
 
@@ -259,7 +269,9 @@ def metrics(t_sim, h_sim, p_sim, st) -> dict:
         sig = st.data["sigma_kpa"][sel]
         hs = np.interp(st.t[sel], np.asarray(t_sim), np.asarray(h_sim), left=0.0, right=float(h_sim[-1]))
         sig_sim = 1e-3 * RHO * 9.81 * COS31 * hs  # total normal stress of the simulated thickness
-        out.update(ratio_obs=float(np.sum(pb[sel]) / np.sum(sig)), ratio_sim=float(np.sum(ps) / np.sum(sig_sim)),
+        wet_sim = hs > 0.01  # the simulated ratio where the simulated flow is there (NaN if never)
+        ratio_sim = float(np.sum(ps[wet_sim]) / np.sum(sig_sim[wet_sim])) if wet_sim.any() else float("nan")
+        out.update(ratio_obs=float(np.sum(pb[sel]) / np.sum(sig)), ratio_sim=ratio_sim,
                    sigma_over_rho_g_h_obs=float(np.sum(sig) / np.sum(1e-3 * RHO * 9.81 * COS31 * st.h[sel])))
         out.update(pore_peak_obs_kpa=float(pb.max()), pore_peak_sim_kpa=float(np.max(p_sim)),
                    pore_peak_err=(float(np.max(p_sim)) - float(pb.max())) / float(pb.max()),
@@ -323,7 +335,7 @@ def report() -> None:
                  f"{r['peak_obs_m']:.3f} / {r['peak_sim_m']:.3f}, {100 * r['peak_err']:+.1f} % | "
                  f"{r['thickness_L1_rel']:.2f} | {pp} |")
     L += ["", "pbed / sigma: sum of pbed over sum of sigma over the measured passage; simulated: sum of gauge_pore_pressure "
-          "over sum of rho g cos(31 deg) gauge_thickness (a ratio near the run's lambda). Measured sigma over rho g cos h "
+          "over sum of rho g cos(31 deg) gauge_thickness where that thickness exceeds 1 cm (a ratio near the run's lambda). Measured sigma over rho g cos h "
           "(rho 2000 kg m-3): " + "; ".join(sorted({f"{r['bed']} {r['station_m']:g} m {r['sigma_over_rho_g_h_obs']:.2f}"
                                                      for r in table if "sigma_over_rho_g_h_obs" in r})) + " (the smooth-bed "
           "sensors read 1.6-2.7 times the weight of the measured thickness, so their pbed is no pore pressure of that "
