@@ -10,8 +10,8 @@ The workflow is an attack surface: a study config is text a user (or a colleague
 - :data:`NAME_PATTERN` is the pattern of scene names (also in ``config.schema.yaml``): no path
   separator, no leading dot, so no ``.`` or ``..``.
 
-Commands never go through a shell with an unquoted value: every placeholder of a rule's ``shell:``
-carries Snakemake's ``:q`` (shlex quoting; tests/unit/test_workflow_guard.py reads every rule).
+Commands never go through a shell with an unquoted value: every value interpolated into a rule's ``shell:``
+carries Snakemake's ``:q`` (shlex quoting; tests/unit/test_input_battery.py reads every rule).
 """
 
 from __future__ import annotations

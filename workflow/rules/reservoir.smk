@@ -15,7 +15,7 @@ def reservoir_case_inputs(wildcards):
     block = SCENES[wildcards.scene].get("reservoir") or {}
     inputs = {"scene": ancient(SCENE_FILES[wildcards.scene])}
     if block.get("source", {}).get("type") == "inflow":
-        inputs["inflow"] = f"results/{wildcards.scene}/runout.nc"
+        inputs["inflow"] = "results/%s/runout.nc" % wildcards.scene
     return inputs
 
 

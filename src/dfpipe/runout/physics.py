@@ -32,8 +32,8 @@ from dfpipe.runout.laws import (BINGHAM, BINGHAM_EXACT, MANNING_COULOMB, POULIQU
 # flow density rho (kg m-3), gravity g (m s-2), thickness floor h_min (m) of the resistance terms;
 # then the parameters of pouliquen_forterre beyond p0 = mu1, p1 = mu2 (laws.LAWS, ``extra``): start
 # friction mu3 (-), flow-rule slope beta (-), h_stop length L (m), Froude offset Gamma (-), blend
-# exponent gamma (-), with placeholders for the other laws. Flat: numba's parallel loops cannot take
-# a record nested in a record.
+# exponent gamma (-), left at their defaults by the other laws. Flat: numba's parallel loops
+# cannot take a record nested in a record.
 GRANULAR_FIELDS = ("mu3", "beta", "length", "froude_offset", "exponent")
 BasalLaw = namedtuple("BasalLaw", ("code", "p0", "p1", "rho", "g", "h_min") + GRANULAR_FIELDS,
                       defaults=(0.0, 1.0, 1.0, 0.0, 1e-3))
