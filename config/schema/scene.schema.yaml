@@ -7,7 +7,10 @@ description: >
   Every key, unit and default is documented in docs/scenes.md.
 type: object
 additionalProperties: false
-required: [terrain, release]
+required: [terrain]
+anyOf:
+  - required: [release]
+  - required: [inflow]
 properties:
   name:
     type: string
@@ -26,9 +29,13 @@ properties:
   release:
     type: array
     minItems: 1
-    description: Release areas; each gets an initial flow thickness (m, normal to the bed).
+    description: >
+      Release areas; each gets an initial flow thickness (m, normal to the bed). Required unless
+      the scene has an inflow.
     items:
       $ref: terrain.schema.yaml#/$defs/release_area
+  inflow:
+    $ref: inflow.schema.yaml
   erodible_bed:
     $ref: terrain.schema.yaml#/$defs/erodible_bed
   gauges:

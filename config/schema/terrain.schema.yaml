@@ -66,6 +66,24 @@ $defs:
         type: number
         exclusiveMinimum: 0
         description: If given, thickness is scaled so the release holds this volume (m3)
+  structure:
+    allOf: [{$ref: "#/$defs/geometry"}]
+    type: object
+    unevaluatedProperties: false
+    description: >
+      An obstacle (wall, dam, building) added to the elevation: a box or polygon of one height, or a
+      raster of heights (m, 0 outside). Overlapping structures: the highest counts. The flow runs
+      over it as over the terrain: it stops at a structure higher than its thickness plus its
+      run-up u^2 / 2 g and overtops a lower one (docs/runout.md, "Structures").
+    properties:
+      name: {type: string}
+      raster:
+        type: string
+        description: GeoTIFF/ASCII grid whose values are the structure's height in metres (0 outside)
+      height:
+        type: number
+        exclusiveMinimum: 0
+        description: Height above the ground, m vertical (box/polygon; a raster gives its own)
   erodible_area:
     allOf: [{$ref: "#/$defs/geometry"}]
     type: object
@@ -169,6 +187,10 @@ $defs:
         exclusiveMinimum: 0
         x-default-by-source: {inclined_plane: 20.0, usgs_flume: 3.0, valley_reservoir: 80.0}
         description: "Extent along y (m) of synthetic terrain"
+      structures:
+        type: array
+        items: {$ref: "#/$defs/structure"}
+        description: Obstacles added to the elevation (recorded in terrain.nc as structure_height)
       origin:
         type: array
         items: {type: number}

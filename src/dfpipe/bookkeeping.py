@@ -31,7 +31,7 @@ log = logging.getLogger("dfpipe")
 # "-reservoir.footprint" removes that key from the reservoir block: the footprint is the terrain's.
 STAGE_BLOCKS: dict[str, tuple[str, ...]] = {
     "terrain": ("name", "crs", "terrain", "release", "erodible_bed", "gauges", "reservoir.footprint"),
-    "runout": ("name", "runout", "release", "erodible_bed", "gauges"),
+    "runout": ("name", "runout", "release", "inflow", "erodible_bed", "gauges"),
     "erosion": ("name", "erodible_bed"),
     "reservoir": ("name", "reservoir", "-reservoir.footprint"),
     "ensemble": ("name", "ensemble"),
@@ -80,6 +80,7 @@ def scene_input_files(scene: dict) -> list[str]:
     if t.get("source") == "file" and t.get("path"):
         names.append(t["path"])
     names += _area_files(scene.get("release"))
+    names += _area_files(t.get("structures"))
     names += _area_files((scene.get("erodible_bed") or {}).get("areas"))
     footprint = (scene.get("reservoir") or {}).get("footprint")
     names += _area_files([footprint] if footprint else [])
@@ -91,6 +92,14 @@ def scene_input_files(scene: dict) -> list[str]:
         if p.suffix.lower() == ".asc" and prj.exists():  # ESRI ASCII grid: its CRS is in the sidecar
             files.append(str(prj))
     return list(dict.fromkeys(files))
+
+
+def runout_input_files(scene: dict) -> list[str]:
+    """The files the runout stage reads besides terrain.nc: the hydrograph CSVs of the ``inflow``
+    lines (resolved as ``dfpipe.scene.resolve_path`` does); the runout rule declares them."""
+    from dfpipe.scene import resolve_path
+
+    return list(dict.fromkeys(str(resolve_path(scene, it["hydrograph"])) for it in scene.get("inflow") or []))
 
 
 def terrain_record(scene: dict) -> dict:

@@ -27,6 +27,7 @@ VARIABLES = {
     "flow_volume": Var(T, "m3", "volume of flowing material on the terrain"),
     "eroded_volume": Var(T, "m3", "cumulative volume eroded from the bed"),
     "outflow_volume": Var(T, "m3", "cumulative volume that left the terrain"),
+    "inflow_volume": Var(T, "m3", "cumulative volume injected by the inflow hydrographs", "with an inflow block"),
     "kinetic_energy": Var(T, "J", "kinetic energy of the flow"),
     "particles": Var(T, "1", "number of SPH particles"),
     "gauge_discharge": Var(GT, "m3 s-1", "discharge through the gauge line, mean over the preceding output interval "
@@ -67,6 +68,9 @@ def build_dataset(grid, rec, peaks, erosion, info, p, gauges, gauge_mask, elevat
     for name in ("flow_volume", "eroded_volume", "outflow_volume", "kinetic_energy"):
         put(name, np.asarray(getattr(rec, name)))
     put("particles", np.asarray(rec.particles, dtype=np.int64))
+    if scene.get("inflow"):
+        put("inflow_volume", np.asarray(rec.inflow_volume))
+        ds.attrs["inflow_hydrograph_volume"] = info.inflow_hydrograph_volume
     if gauges:
         _gauges(ds, grid, rec, gauges, gauge_mask, thickness, speed, depth)
     ds.attrs.update(

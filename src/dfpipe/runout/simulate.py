@@ -87,6 +87,52 @@ def check_sizes(p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots
                      file, "runout.time.output_interval")
 
 
+def inflow_plan(scene: dict, p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots: bool):
+    """The rows of the scene's inflow lines (dfpipe.inflow), at the seeding spacing of the release
+    (without one: runout.particles.spacing or the cell size); size-guarded before any allocation."""
+    items = scene.get("inflow") or []
+    if not items:
+        return None
+    import math
+
+    from dfpipe import inflow
+    from dfpipe.limits import check_memory
+    from dfpipe.runout.params import default_spacing
+    from dfpipe.scene import resolve_path
+
+    file = scene.get("_file")
+    area = float(np.count_nonzero((release > 0) & valid)) * grid.dx * grid.dy
+    spacing = default_spacing(p, area, grid.dx) if area > 0 else (p.spacing or grid.dx)
+    for i, item in enumerate(items):
+        key = f"inflow[{i}]" + (f" ({item['name']})" if item.get("name") else "")
+        _check_line(item["line"], grid, valid, file, f"{key}.line")
+    frames = math.floor(p.end_time / p.output_interval + 1e-9) + 2
+
+    def guard(count, rows):
+        check_memory(2 * count * BYTES_PER_PARTICLE,
+                     f"{count:.3g} inflow particles ({rows:.3g} rows at spacing {spacing:.3g} m)", file, "inflow")
+        if snapshots:
+            check_memory(count * frames * BYTES_PER_SNAPSHOT_PARTICLE,
+                         f"--particles snapshots of up to {count:.3g} inflow particles at {frames:.3g} output "
+                         "times", file, "runout.time.output_interval")
+
+    pl = inflow.plan(items, spacing, p.g, lambda name: resolve_path(scene, name), file, guard)
+    return pl
+
+
+def _check_line(line, grid: Grid, valid: np.ndarray, file, key: str) -> None:
+    """Every vertex of an inflow line over valid terrain."""
+    nx, ny = len(grid.x), len(grid.y)
+    for x, y in line:
+        fi = (x - grid.x[0]) / grid.dx + 0.5
+        fj = (grid.y[0] - y) / grid.dy + 0.5
+        # a point on the terrain's outer edge belongs to the edge cell
+        i = min(int(np.floor(fi)), nx - 1) if fi <= nx * (1 + 1e-12) else nx
+        j = min(int(np.floor(fj)), ny - 1) if fj <= ny * (1 + 1e-12) else ny
+        if not (0 <= i < nx and 0 <= j < ny) or not valid[j, i]:
+            raise InputError(f"point ({x:g}, {y:g}) of the inflow line is not over valid terrain", file=file, key=key)
+
+
 def simulate(terrain: xr.Dataset | Fields, scene: dict, progress=None, snapshots: bool = False,
              terrain_file: str = "terrain.nc") -> Result:
     """Run the runout of ``scene`` on ``terrain`` (the terrain.nc contract, in memory: an xarray
@@ -100,7 +146,7 @@ def simulate(terrain: xr.Dataset | Fields, scene: dict, progress=None, snapshots
     release = np.where(valid & np.isfinite(release), release, 0.0)
     if np.any(release < 0):
         raise InputError("negative release thickness", file=terrain_file, key="release_thickness")
-    if not np.any(release > 0):
+    if not np.any(release > 0) and not scene.get("inflow"):
         raise InputError("no positive release thickness over valid terrain", file=terrain_file,
                          key="release_thickness")
     erodible = None
@@ -114,10 +160,13 @@ def simulate(terrain: xr.Dataset | Fields, scene: dict, progress=None, snapshots
     if gauges and "gauge_mask" in terrain:
         gauge_mask = np.asarray(terrain["gauge_mask"].transpose("y", "x").values).astype(np.int32)
     p = _params.from_scene(scene)
-    check_sizes(p, grid, release, valid, snapshots, scene.get("_file"))
+    inflow = inflow_plan(scene, p, grid, release, valid, snapshots)
+    if np.any(release > 0):
+        check_sizes(p, grid, release, valid, snapshots, scene.get("_file"))
     rec, peaks, erosion, info = run(grid, elevation, valid, release, erodible, gauge_mask,
                                     [g["line"] for g in gauges], p, progress=progress, snapshots=snapshots,
-                                    normal_z=_field(terrain, "normal_z", terrain_file, required=False))
+                                    normal_z=_field(terrain, "normal_z", terrain_file, required=False),
+                                    inflow=inflow)
     from dfpipe.runout.output import build_dataset
 
     ds = build_dataset(grid, rec, peaks, erosion, info, p, gauges, gauge_mask, elevation, valid, scene)

@@ -102,6 +102,7 @@ class Record:
     kinetic_energy: list = field(default_factory=list)
     gauge_discharge: list = field(default_factory=list)
     snapshots: list = field(default_factory=list)
+    inflow_volume: list = field(default_factory=list)  # cumulative volume injected by inflow lines
 
 
 @dataclass
@@ -118,6 +119,8 @@ class RunInfo:
     loop_steps: int
     loop_particle_steps: int
     loop_time: float  # s
+    inflow_volume: float = 0.0  # m3 injected by the inflow lines (dfpipe.inflow)
+    inflow_hydrograph_volume: float = 0.0  # m3, the sum of their hydrographs' int Q dt
 
 
 @dataclass
@@ -210,8 +213,10 @@ class Runout:
 
     def __init__(self, grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarray,
                  erodible: np.ndarray | None, gauge_mask: np.ndarray | None, gauge_lines: list,
-                 p: Params, progress=None, snapshots: bool = False, normal_z: np.ndarray | None = None):
+                 p: Params, progress=None, snapshots: bool = False, normal_z: np.ndarray | None = None,
+                 inflow=None):
         self.t_wall0 = _time.perf_counter()
+        self.inflow, self.in_next, self.injected = inflow, 0, 0.0  # a dfpipe.inflow.InflowPlan
         self.p, self.progress, self.snapshots = p, progress, snapshots
         ny, nx = self.shape = grid.shape
         self.area = grid.dx * grid.dy
@@ -246,13 +251,18 @@ class Runout:
             # d = h / nz would pile the mass into the wall cells (26 % of a box on the flume).
             usable = valid & np.isfinite(normal_z) & (normal_z > 0)
             nz_cell = np.where(usable, normal_z, nz_cell)
-        spacing = default_spacing(p, float(np.count_nonzero((release > 0) & valid)) * self.area, grid.dx)
+        inflow = self.inflow
+        release_area = float(np.count_nonzero((release > 0) & valid)) * self.area
+        spacing = (default_spacing(p, release_area, grid.dx) if release_area > 0 or inflow is None
+                   else inflow.spacing)
         px, py, pv, pd = particles.seed(release, valid, nz_cell, grid.x, grid.y, spacing)
         n = px.size
-        if n == 0:
+        if n == 0 and inflow is None:
             raise SolverError("no particle seeded: the release has no positive thickness over valid terrain")
         self.n, self.spacing, self.particles_initial = n, spacing, n
-        self.buf = Buffers(max(2 * n, n + 4096))
+        # room for every particle the inflow hydrographs will inject: none is allocated in the loop
+        extra = inflow.particles if inflow is not None else 0
+        self.buf = Buffers(max(2 * n, n + 4096) + extra)
         s = self.buf.state
         s[X, :n], s[Y, :n], s[VOL, :n], s[D, :n] = px, py, pv, pd
         ell0 = p.smoothing_factor * spacing
@@ -263,12 +273,14 @@ class Runout:
         s[LAREA, :n] = -1.0
         self.initial_volume = float(s[VOL, :n].sum())
         self.ell_cap = p.ell_ratio * ell0
+        # the split rule's mean volume: the release's, or without one that of the inflow particles
+        v_mean = float(pv.mean()) if n else float(inflow.volume.mean())
         self.ell_floor = p.ell_floor_ratio * ell0
         self.wscale = sph.lattice_scale(p.smoothing_factor)
         self.inv_factor2 = 1.0 / (p.smoothing_factor * p.smoothing_factor)  # ell^2 of this: area per particle
         self.split_rule = particles.SplitRule(
-            v_split=p.split_volume_ratio, v_mean=float(pv.mean()), a_split=p.split_area_ratio * spacing * spacing,
-            stretch=p.split_stretch_ratio, v_min=p.min_split_volume_ratio * float(pv.mean()),
+            v_split=p.split_volume_ratio, v_mean=v_mean, a_split=p.split_area_ratio * spacing * spacing,
+            stretch=p.split_stretch_ratio, v_min=p.min_split_volume_ratio * v_mean,
             inv_factor2=self.inv_factor2, ahead=p.split_ahead_ratio)
 
     def _books(self, valid: np.ndarray, erodible: np.ndarray | None) -> None:
@@ -307,13 +319,18 @@ class Runout:
             if not self.first and self.loop_t0 is None:
                 self.loop_t0 = _time.perf_counter()
             if not self._outflow_and_sort():
-                self._output()
+                wait = self._idle()
+                if wait:
+                    continue
+                if wait is None:
+                    self._output()
                 break
             self._depth()
             if self.first:
-                self._output()
-                self._log()
-                self.out_idx = 1
+                if self.out_idx == 0:  # (an inflow-only run has written the frames before its first row)
+                    self._output()
+                    self._log()
+                    self.out_idx = 1
                 self.first = False
                 if self.out_idx >= len(self.out_times):
                     break
@@ -353,6 +370,65 @@ class Runout:
         # ell was held inside them): coarse fronts (AvaFrame case at 3 m) depend on it
         self.ell_lim = min(self.ell_cap, 1.1 * ellmax)
         return True
+
+    def _idle(self):
+        """No particle on the terrain, but inflow rows to come: write the (empty) frames of the output
+        times up to the next row, jump to it and inject it. True: go on; False: end_time came first
+        (its frame is written); None: no inflow left."""
+        pl = self.inflow
+        if pl is None or self.in_next >= pl.events:
+            return None
+        t1 = float(pl.time[self.in_next])
+        while self.out_idx < len(self.out_times) and self.out_times[self.out_idx] <= t1:
+            self.t = self.out_times[self.out_idx]
+            self._output()
+            self.last_out_t = self.t
+            self.out_idx += 1
+        if self.out_idx >= len(self.out_times):
+            self.stop_reason = "end_time"
+            return False
+        self.t = t1
+        self._inject()
+        self.stop_reason = "end_time"
+        return True
+
+    def _inject(self) -> None:
+        """The inflow rows due by time t into the preallocated state (dfpipe.inflow): on their line,
+        shifted downstream by the distance they moved since their release time, at their speed
+        along the line's normal. In-place NumPy on views, nothing allocated."""
+        pl, buf = self.inflow, self.buf
+        tol = 1e-12 * max(1.0, abs(self.t))
+        ell0 = self.p.smoothing_factor * self.spacing
+        while self.in_next < pl.events and pl.time[self.in_next] <= self.t + tol:
+            e = self.in_next
+            li = int(pl.line[e])
+            a, b = int(pl.start[li]), int(pl.start[li + 1])
+            m, n = b - a, self.n
+            if n + m > buf.cap:  # only when splitting used the room kept for the inflow
+                buf.grow(max(2 * buf.cap, n + m + 1024))
+            s = buf.state
+            u = float(pl.speed[e])
+            off = u * max(self.t - float(pl.time[e]), 0.0)
+            sl = slice(n, n + m)
+            np.multiply(pl.nx[a:b], off, out=s[X, sl])
+            s[X, sl] += pl.bx[a:b]
+            np.multiply(pl.ny[a:b], off, out=s[Y, sl])
+            s[Y, sl] += pl.by[a:b]
+            np.multiply(pl.nx[a:b], u, out=s[UX, sl])
+            np.multiply(pl.ny[a:b], u, out=s[UY, sl])
+            s[UZ, sl] = 0.0  # bed.sample turns the velocity into the bed's tangent plane, keeping |u|
+            v = float(pl.volume[e])
+            s[VOL, sl] = v
+            s[VREF, sl] = v
+            s[D, sl] = float(pl.depth[e])
+            s[ELL, sl] = ell0
+            s[DIV, sl] = 0.0
+            s[AREA, sl] = self.spacing * float(pl.width[li])
+            s[PERP, sl] = self.spacing
+            s[LAREA, sl] = -1.0
+            self.injected += m * v
+            self.n = n + m
+            self.in_next += 1
 
     def _depth(self) -> None:
         """The bed at the particles, depth and smoothing length, earth-pressure coefficients."""
@@ -447,6 +523,9 @@ class Runout:
         p = self.p
         self.t = self.out_times[self.out_idx] if hit else self.t + self.dt
         self.step += 1
+        inflowing = self.inflow is not None and self.in_next < self.inflow.events
+        if inflowing:
+            self._inject()
         if self.step == 1 and self.progress is not None:
             self.progress(dispatch.kernel_report("first time step"))
         if self.step >= p.max_steps:
@@ -457,7 +536,8 @@ class Runout:
         s = self.buf.state
         ke = physics.kinetic_energy(s[UX], s[UY], s[UZ], s[VOL], self.n)
         self.ke_peak = max(self.ke_peak, ke)
-        at_rest = p.stop_enabled and self.t >= p.stop_min_time and ke <= p.stop_ratio * self.ke_peak
+        at_rest = (p.stop_enabled and self.t >= p.stop_min_time and ke <= p.stop_ratio * self.ke_peak
+                   and not inflowing)
         if not (hit or at_rest):
             return False
         t_rec = _time.perf_counter()
@@ -494,6 +574,7 @@ class Runout:
         rec.flow_volume.append(float(sv[VOL, :n].sum()))
         rec.eroded_volume.append(float(self.eroded.sum()))
         rec.outflow_volume.append(self.outflow)
+        rec.inflow_volume.append(self.injected)
         rec.particles.append(n)
         rec.kinetic_energy.append(p.rho * physics.kinetic_energy(sv[UX], sv[UY], sv[UZ], sv[VOL], n))
         span = t - self.last_out_t
@@ -522,17 +603,20 @@ class Runout:
         info = RunInfo(steps=self.step, stop_reason=self.stop_reason, initial_volume=self.initial_volume,
                        particles_initial=self.particles_initial, wall_time=_time.perf_counter() - self.t_wall0,
                        spacing=self.spacing, loop_steps=max(self.step - 1, 0), loop_particle_steps=self.loop_psteps,
-                       loop_time=(t_end_loop - self.loop_t0 - self.loop_rec) if self.loop_t0 is not None else 0.0)
+                       loop_time=(t_end_loop - self.loop_t0 - self.loop_rec) if self.loop_t0 is not None else 0.0,
+                       inflow_volume=self.injected,
+                       inflow_hydrograph_volume=self.inflow.hydrograph_volume if self.inflow is not None else 0.0)
         peaks = PeakMaps(*(a.reshape(self.shape) for a in self.peaks))
         return self.rec, peaks, (self.eroded / self.area).reshape(self.shape), info
 
 
 def run(grid: Grid, elevation: np.ndarray, valid: np.ndarray, release: np.ndarray,
         erodible: np.ndarray | None, gauge_mask: np.ndarray | None, gauge_lines: list,
-        p: Params, progress=None, snapshots: bool = False, normal_z: np.ndarray | None = None):
+        p: Params, progress=None, snapshots: bool = False, normal_z: np.ndarray | None = None, inflow=None):
     """Run to end_time or rest. Returns (Record, PeakMaps, erosion depth, RunInfo).
 
     ``normal_z``: the terrain's bed normal (terrain.nc), along which ``release`` is measured; without
-    it the seeding takes the normal of the runout's own centred bed slopes."""
+    it the seeding takes the normal of the runout's own centred bed slopes. ``inflow``: a
+    ``dfpipe.inflow.InflowPlan`` whose rows are injected during the run."""
     return Runout(grid, elevation, valid, release, erodible, gauge_mask, gauge_lines, p, progress,
-                  snapshots, normal_z).run()
+                  snapshots, normal_z, inflow).run()

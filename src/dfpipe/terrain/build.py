@@ -12,7 +12,7 @@ from dfpipe import schema_defaults
 from dfpipe.errors import InputError
 from dfpipe.limits import check_memory
 from dfpipe.scene import resolve_path
-from dfpipe.terrain import derive, rasterise, read, synthetic
+from dfpipe.terrain import derive, rasterise, read, structures, synthetic
 from dfpipe.variables import Var, array
 
 log = logging.getLogger("dfpipe.terrain")
@@ -36,6 +36,8 @@ VARIABLES = {
     "normal_z": Var(YX, "1", "upward unit normal, z component"),
     "curvature": Var(YX, "m-1", "Laplacian of elevation (positive concave up)"),
     "release_thickness": Var(YX, "m", "initial flow thickness normal to the bed"),
+    "structure_height": Var(YX, "m", "height of the structures (terrain.structures) included in elevation",
+                            "with terrain.structures"),
     "erodible_depth": Var(YX, "m", "erodible depth measured vertically", "with an erodible_bed block"),
     "gauge_mask": Var(YX, "1", "index+1 of the gauge line crossing the cell (0: none)", "with gauges"),
     "reservoir_mask": Var(YX, "1", "1 inside the reservoir footprint", "with a reservoir footprint"),
@@ -185,7 +187,7 @@ def shape_thickness(grid, item: dict, scene: dict, valid: np.ndarray, normal_z: 
 def release_field(grid, scene: dict, valid: np.ndarray, normal_z: np.ndarray) -> np.ndarray:
     total = np.zeros(grid.shape)
     cell_area = grid.cell**2
-    for i, item in enumerate(scene["release"]):
+    for i, item in enumerate(scene.get("release") or []):
         key = f"release[{i}]"
         if "shape" in item:
             h = shape_thickness(grid, item, scene, valid, normal_z, key)
@@ -208,6 +210,9 @@ def build_terrain(scene: dict) -> xr.Dataset:
     valid = np.isfinite(z)
     if not valid.any():
         raise InputError("the terrain has no valid cell in the extent", file=scene["_file"], key="terrain")
+    built = structures.structure_height(grid, scene, valid, check_box)
+    if built is not None:
+        z = np.where(valid, z + built, z)
     zf = np.where(valid, z, np.nan)
     fields = derive.derived_fields(np.where(valid, z, np.nanmean(z)), grid.cell, grid.cell)
     for k in fields:
@@ -219,6 +224,8 @@ def build_terrain(scene: dict) -> xr.Dataset:
         "release_thickness": release_field(grid, scene, valid, nz),
     }
     attrs = {"scene": scene.get("name", ""), "cell_size": grid.cell, "nodata_cells_filled": filled}
+    if built is not None:
+        data["structure_height"] = np.where(valid, built, np.nan)
     bed = scene.get("erodible_bed")
     if bed:
         data["erodible_depth"] = area_sum(grid, bed["areas"], "depth", scene, "erodible_bed.areas", valid)
