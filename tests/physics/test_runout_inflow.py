@@ -198,3 +198,32 @@ def test_scene_schema_takes_a_release_an_inflow_or_both():
         validate(base, "scene.schema.yaml", "s.yaml")
     with pytest.raises(InputError):
         validate({**base, "inflow": [{"hydrograph": "q.csv", "line": [[1, 1]]}]}, "scene.schema.yaml", "s.yaml")
+
+
+def test_cli_runs_an_inflow_only_scene_with_a_relative_hydrograph(tmp_path):
+    """dfpipe terrain + dfpipe runout on a scene file with no release and an inflow whose CSV is
+    named relative to the scene; the runout rule declares the CSV (bookkeeping.runout_input_files)."""
+    import xarray as xr
+    import yaml
+
+    from dfpipe.bookkeeping import runout_input_files
+    from dfpipe.cli import main
+    from dfpipe.scene import load_scene
+
+    folder = tmp_path / "scenes"
+    folder.mkdir()
+    write_csv(folder / "q.csv", "time_s,discharge_m3_s,velocity_m_s\n0,0,2\n1,1.5,2\n3,0,2\n")
+    spath = folder / "hydro.yaml"
+    spath.write_text(yaml.safe_dump({
+        "terrain": {"source": "inclined_plane", "slope_deg": 20.0, "length": 30.0, "width": 8.0, "cell_size": 0.5},
+        "inflow": [{"name": "gully", "hydrograph": "q.csv", "line": [[3.0, 1.0], [3.0, 7.0]]}],
+        "runout": {"time": {"end_time": 4.0, "output_interval": 1.0}, "particles": {"spacing": 0.5}}}))
+    assert runout_input_files(load_scene(spath)) == [str(folder / "q.csv")]
+    terrain, out = tmp_path / "terrain.nc", tmp_path / "runout.nc"
+    assert main(["terrain", str(spath), "-o", str(terrain)]) == 0
+    assert main(["runout", str(spath), "--terrain", str(terrain), "-o", str(out), "--threads", "1"]) == 0
+    with xr.open_dataset(out) as ds:
+        assert ds["inflow_volume"].attrs["units"] == "m3"
+        assert ds.attrs["inflow_hydrograph_volume"] == pytest.approx(2.25, rel=1e-15)
+        assert abs(float(ds["inflow_volume"][-1]) - 2.25) <= 1e-12 * 2.25
+        assert ds.attrs["initial_volume"] == 0.0

@@ -3,9 +3,13 @@ RUNOUT_MAPS = ["peak_flow_thickness", "peak_speed", "peak_pressure", "erosion_de
 
 
 def runout_extra_inputs(wildcards):
-    """The rheology summary a scene takes its Bingham parameters from, if any."""
-    friction = (SCENES[wildcards.scene].get("runout") or {}).get("friction") or {}
-    return [friction["bingham_from"]] if friction.get("bingham_from") else []
+    """The rheology summary a scene takes its Bingham parameters from, if any, and the hydrograph
+    CSVs of its inflow lines (dfpipe.bookkeeping.runout_input_files)."""
+    from dfpipe.bookkeeping import runout_input_files
+
+    scene = SCENES[wildcards.scene]
+    friction = (scene.get("runout") or {}).get("friction") or {}
+    return ([friction["bingham_from"]] if friction.get("bingham_from") else []) + runout_input_files(scene)
 
 
 rule runout:

@@ -103,7 +103,7 @@ def build(study: Study, scene: str) -> Section:
     from dfpipe.scene import read_yaml
 
     raw = read_yaml(path)  # the release as written (the validated copy has defaults filled in)
-    section.tables.append(release_table(study, scene, dict(spec, release=raw.get("release", spec["release"]))))
+    section.tables.append(release_table(study, scene, dict(spec, release=raw.get("release", spec.get("release", [])))))
     for block, schema in BLOCKS:
         if block in spec:
             section.tables.append(options_table(block, schema, spec[block]))
