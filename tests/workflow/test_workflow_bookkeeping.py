@@ -85,3 +85,23 @@ def test_two_study_configs_write_disjoint_study_outputs(tmp_path):
     shared = a & b
     # shared: scene outputs, and the compile markers of the kernel cache (one per installation, by design)
     assert shared and all(p.startswith(("results/plain/", "results/kernels/")) for p in shared), shared
+
+
+def test_inflow_hydrograph_and_structure_files_are_inputs(tmp_path):
+    """An inflow CSV reruns the runout (and what follows), not the terrain; a structure polygon reruns
+    the terrain and what follows."""
+    wd = copy_workflow(tmp_path, {"hydro": {
+        "terrain": {"source": "inclined_plane", "slope_deg": 20.0, "length": 30.0, "width": 8.0,
+                    "structures": [{"name": "wall", "polygon": "config/scenes/wall.geojson", "height": 2.0}]},
+        "inflow": [{"hydrograph": "config/scenes/q.csv", "line": [[3.0, 1.0], [3.0, 7.0]]}]}},
+        {"report": {"enabled": False}})
+    (wd / "config" / "scenes" / "q.csv").write_text("time_s,discharge_m3_s\n0,0\n1,1\n2,0\n")
+    (wd / "config" / "scenes" / "wall.geojson").write_text(
+        '{"type": "Polygon", "coordinates": [[[20, 0], [21, 0], [21, 8], [20, 8], [20, 0]]]}')
+    touch_all(wd)
+    restore = edited(wd / "config" / "scenes" / "q.csv")
+    assert dry_run_jobs(wd) == {"runout": 1, "all": 1}
+    restore()
+    restore = edited(wd / "config" / "scenes" / "wall.geojson")
+    assert dry_run_jobs(wd) == {"terrain": 1, "runout": 1, "all": 1}
+    restore()
