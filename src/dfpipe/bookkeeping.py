@@ -96,10 +96,12 @@ def scene_input_files(scene: dict) -> list[str]:
 
 def runout_input_files(scene: dict) -> list[str]:
     """The files the runout stage reads besides terrain.nc: the hydrograph CSVs of the ``inflow``
-    lines (resolved as ``dfpipe.scene.resolve_path`` does); the runout rule declares them."""
+    items and the GeoJSON files of inflow areas (resolved as ``dfpipe.scene.resolve_path`` does); the
+    runout rule declares them."""
     from dfpipe.scene import resolve_path
 
-    return list(dict.fromkeys(str(resolve_path(scene, it["hydrograph"])) for it in scene.get("inflow") or []))
+    names = [name for it in scene.get("inflow") or [] for name in (it.get("hydrograph"), it.get("polygon")) if name]
+    return list(dict.fromkeys(str(resolve_path(scene, name)) for name in names))
 
 
 def terrain_record(scene: dict) -> dict:

@@ -217,17 +217,23 @@ def row_volume(h: Hydrograph, length: float, spacing: float, g: float) -> tuple[
     return v_row, rows
 
 
-def rows_of_line(h: Hydrograph, length: float, spacing: float, g: float):
-    """(times, row volumes, speeds, depths) of a line's rows (module doc)."""
+def _row_times(h: Hydrograph, v_row: float):
+    """(times, row volumes, start of each row's interval) of rows of v_row (the last the remainder)."""
     total = h.volume
-    v_row, k = row_volume(h, length, spacing, g)
+    k = max(1, math.ceil(total / v_row - 1e-9))
     vols = np.full(k, v_row)
     vols[-1] = total - (k - 1) * v_row
     times = h.times_of_volumes(np.minimum(np.arange(1, k + 1) * v_row, total))
     times[-1] = h.time_of_volume(total)
     i_pos = int(np.argmax(h.discharge > 0))  # the first row with Q > 0: V grows from the row before it
     t_start = float(h.time[max(i_pos - 1, 0)]) if h.discharge[0] == 0 else float(h.time[0])
-    t_prev = np.concatenate(([t_start], times[:-1]))
+    return times, vols, np.concatenate(([t_start], times[:-1]))
+
+
+def rows_of_line(h: Hydrograph, length: float, spacing: float, g: float):
+    """(times, row volumes, speeds, depths) of a line's rows (module doc)."""
+    v_row, _ = row_volume(h, length, spacing, g)
+    times, vols, t_prev = _row_times(h, v_row)
     span = np.maximum(times - t_prev, 1e-12)
     q = vols / (span * length)
     if h.velocity is not None:
@@ -238,26 +244,47 @@ def rows_of_line(h: Hydrograph, length: float, spacing: float, g: float):
     return times, vols, u, depth
 
 
-def plan(items: list, spacing: float, g: float, resolve, file: str | None, guard=None) -> InflowPlan:
+def rows_of_area(h: Hydrograph, points: int, spacing: float, layer: float):
+    """(times, row volumes, speeds, depths) of an area's rows: each a layer ``layer`` m deep on the
+    area's ``points`` lattice points (V_row = points s^2 layer), at the CSV's velocity (0 without one)."""
+    times, vols, _ = _row_times(h, points * spacing * spacing * layer)
+    u = np.interp(times, h.time, h.velocity) if h.velocity is not None else np.zeros(times.size)
+    return times, vols, u, np.full(times.size, layer)
+
+
+def plan(items: list, spacing: float, g: float, resolve, file: str | None, guard=None,
+         area_points=None) -> InflowPlan:
     """The rows of the scene's ``inflow`` items (``resolve(name)``: the CSV's path). ``guard(particles,
-    rows)`` is called with the counts before any row is built (the size guard)."""
+    rows)`` is called with the counts before any row is built (the size guard). ``area_points(item,
+    key)``: the lattice points (x, y) of an inflow area and the unit downslope directions there."""
     lines = []
     for li, item in enumerate(items):
         key = f"inflow[{li}]" + (f" ({item['name']})" if item.get("name") else "")
         h = read_hydrograph(resolve(item["hydrograph"]), f"{key}.hydrograph")
+        if "line" not in item:
+            geom = area_points(item, key)
+            n = geom[0].size
+            k = max(1, math.ceil(h.volume / (n * spacing * spacing * item["layer_depth"]) - 1e-9))
+            lines.append((h, n, k, geom))
+            continue
         pts = np.asarray(item["line"], dtype=float)
         length = float(np.hypot(*np.diff(pts, axis=0).T).sum())
         if not length > 0:
             raise InputError("the inflow line has no length", file=file, key=f"{key}.line")
         n = max(1, math.ceil(length / spacing - 1e-9))
-        lines.append((h, n, row_volume(h, length, spacing, g)[1]))
+        lines.append((h, n, row_volume(h, length, spacing, g)[1], None))
     if guard is not None:
-        guard(sum(n * k for _, n, k in lines), sum(k for *_, k in lines))
+        guard(sum(n * k for _, n, k, _ in lines), sum(k for _, _, k, _ in lines))
     cols, bases, widths = [], [], []
     total_volume, count = 0.0, 0
-    for li, (item, (h, _, _)) in enumerate(zip(items, lines)):
-        bx, by, nx, ny, w, length = line_points(item["line"], spacing)
-        times, vols, u, depth = rows_of_line(h, length, spacing, g)
+    for li, (item, (h, _, _, geom)) in enumerate(zip(items, lines)):
+        if geom is None:
+            bx, by, nx, ny, w, length = line_points(item["line"], spacing)
+            times, vols, u, depth = rows_of_line(h, length, spacing, g)
+        else:
+            bx, by, nx, ny = geom
+            w = spacing
+            times, vols, u, depth = rows_of_area(h, bx.size, spacing, item["layer_depth"])
         n = bx.size
         cols.append((times, np.full(times.size, li, dtype=np.int64), vols / n, u, depth))
         bases.append((bx, by, nx, ny))

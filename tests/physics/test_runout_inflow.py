@@ -227,3 +227,23 @@ def test_cli_runs_an_inflow_only_scene_with_a_relative_hydrograph(tmp_path):
         assert ds.attrs["inflow_hydrograph_volume"] == pytest.approx(2.25, rel=1e-15)
         assert abs(float(ds["inflow_volume"][-1]) - 2.25) <= 1e-12 * 2.25
         assert ds.attrs["initial_volume"] == 0.0
+
+
+def test_inflow_area_releases_layers_on_its_lattice(tmp_path):
+    """A 3 x 2 m box fed 1.2 m3/s for 2 s at 0.5 m/s downslope: rows of 24 particles (the 0.5 m
+    lattice), each a 0.1 m layer (0.6 m3): 4 rows, leaving at 0.5, 1, 1.5 and 2 s, exactly int Q dt."""
+    csv = write_csv(tmp_path / "q.csv", "time_s,discharge_m3_s,velocity_m_s\n0,1.2,0.5\n2,1.2,0.5\n")
+    terrain = inclined_plane(20.0, 30.0, 8.0, 0.5, 1.0, 0.0)
+    item = {"name": "spring", "hydrograph": csv, "box": [2.0, -1.0, 5.0, 1.0], "layer_depth": 0.1}
+    validate({"terrain": {"source": "inclined_plane"}, "inflow": [item]}, "scene.schema.yaml", "s.yaml")
+    scene = scene_with([item], friction={"friction_angle_deg": 10.0, "manning_n": 0.05},
+                       particles={"spacing": 0.5, "split_stretch_ratio": 0.0},
+                       time={"end_time": 2.5, "output_interval": 0.5}, stop_at_rest={"enabled": False})
+    res = simulate(terrain, scene, snapshots=True)
+    ds = res.dataset
+    assert list(ds["particles"].values) == [0, 24, 48, 72, 96, 96]  # a row due at an output time is in it
+    assert np.allclose(ds["inflow_volume"].values, [0, 0.6, 1.2, 1.8, 2.4, 2.4], rtol=1e-12, atol=0)
+    first = res.snapshots[1]
+    assert first["x"].min() > 2.0 and first["x"].max() < 5.0 + 0.5 * 0.5 * 0.5  # moved at most u dt downslope
+    assert np.all(first["ux"] > 0) and np.allclose(first["uy"], 0.0)
+    assert np.max(np.abs(budget(ds))) <= 1e-12 * 2.4

@@ -87,7 +87,8 @@ def check_sizes(p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots
                      file, "runout.time.output_interval")
 
 
-def inflow_plan(scene: dict, p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots: bool):
+def inflow_plan(scene: dict, p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots: bool,
+                elevation: np.ndarray):
     """The rows of the scene's inflow lines (dfpipe.inflow), at the seeding spacing of the release
     (without one: runout.particles.spacing or the cell size); size-guarded before any allocation."""
     items = scene.get("inflow") or []
@@ -105,7 +106,8 @@ def inflow_plan(scene: dict, p, grid: Grid, release: np.ndarray, valid: np.ndarr
     spacing = default_spacing(p, area, grid.dx) if area > 0 else (p.spacing or grid.dx)
     for i, item in enumerate(items):
         key = f"inflow[{i}]" + (f" ({item['name']})" if item.get("name") else "")
-        _check_line(item["line"], grid, valid, file, f"{key}.line")
+        if "line" in item:
+            _check_line(item["line"], grid, valid, file, f"{key}.line")
     frames = math.floor(p.end_time / p.output_interval + 1e-9) + 2
 
     def guard(count, rows):
@@ -116,8 +118,39 @@ def inflow_plan(scene: dict, p, grid: Grid, release: np.ndarray, valid: np.ndarr
                          f"--particles snapshots of up to {count:.3g} inflow particles at {frames:.3g} output "
                          "times", file, "runout.time.output_interval")
 
-    pl = inflow.plan(items, spacing, p.g, lambda name: resolve_path(scene, name), file, guard)
+    def area_points(item, key):
+        return _area_points(item, key, scene, grid, valid, elevation, spacing)
+
+    pl = inflow.plan(items, spacing, p.g, lambda name: resolve_path(scene, name), file, guard, area_points)
     return pl
+
+
+def _area_points(item: dict, key: str, scene: dict, grid: Grid, valid: np.ndarray, elevation: np.ndarray,
+                 spacing: float):
+    """Lattice points (the release seeding's) of an inflow area over valid terrain, and the unit
+    downslope direction of the bed at each (0 on flat cells)."""
+    from dfpipe.runout.particles import seed
+    from dfpipe.terrain import rasterise
+
+    file = scene.get("_file")
+    if "box" in item:
+        xmin, ymin, xmax, ymax = item["box"]
+        if xmin >= xmax or ymin >= ymax:
+            raise InputError(f"box {list(item['box'])} is inverted or empty (need xmin < xmax, ymin < ymax)",
+                             file=file, key=f"{key}.box")
+    g = rasterise.Grid(grid.x, grid.y, None)
+    mask = (rasterise.area_field(g, {**item, "one": 1.0}, "one", scene, key) > 0) & valid
+    if not mask.any():
+        raise InputError("the inflow area covers no cell centre of valid terrain", file=file, key=key)
+    px, py, _, _ = seed(mask.astype(float), valid, np.ones(mask.shape), grid.x, grid.y, spacing)
+    z = np.where(valid, elevation, np.nanmean(elevation))
+    gy, gx = np.gradient(z, -grid.dy, grid.dx)  # dz/dy (y descending along the rows), dz/dx
+    ci = np.clip(np.floor((px - grid.x[0]) / grid.dx + 0.5).astype(np.int64), 0, len(grid.x) - 1)
+    cj = np.clip(np.floor((grid.y[0] - py) / grid.dy + 0.5).astype(np.int64), 0, len(grid.y) - 1)
+    sx, sy = -gx[cj, ci], -gy[cj, ci]
+    norm = np.hypot(sx, sy)
+    ok = norm > 1e-12
+    return px, py, np.where(ok, sx / np.where(ok, norm, 1.0), 0.0), np.where(ok, sy / np.where(ok, norm, 1.0), 0.0)
 
 
 def _check_line(line, grid: Grid, valid: np.ndarray, file, key: str) -> None:
@@ -160,7 +193,7 @@ def simulate(terrain: xr.Dataset | Fields, scene: dict, progress=None, snapshots
     if gauges and "gauge_mask" in terrain:
         gauge_mask = np.asarray(terrain["gauge_mask"].transpose("y", "x").values).astype(np.int32)
     p = _params.from_scene(scene)
-    inflow = inflow_plan(scene, p, grid, release, valid, snapshots)
+    inflow = inflow_plan(scene, p, grid, release, valid, snapshots, elevation)
     if np.any(release > 0):
         check_sizes(p, grid, release, valid, snapshots, scene.get("_file"))
     rec, peaks, erosion, info = run(grid, elevation, valid, release, erodible, gauge_mask,

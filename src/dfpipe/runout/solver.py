@@ -379,17 +379,21 @@ class Runout:
         if pl is None or self.in_next >= pl.events:
             return None
         t1 = float(pl.time[self.in_next])
-        while self.out_idx < len(self.out_times) and self.out_times[self.out_idx] <= t1:
+        tol = 1e-12 * max(1.0, t1)
+        due = self.in_next
+        self.stop_reason = "end_time"
+        while self.out_idx < len(self.out_times) and self.out_times[self.out_idx] <= t1 + tol:
             self.t = self.out_times[self.out_idx]
+            if self.t >= t1 - tol:  # a row due at an output time is in its frame, as in a step
+                self._inject()
             self._output()
             self.last_out_t = self.t
             self.out_idx += 1
         if self.out_idx >= len(self.out_times):
-            self.stop_reason = "end_time"
             return False
-        self.t = t1
-        self._inject()
-        self.stop_reason = "end_time"
+        if self.in_next == due:
+            self.t = t1
+            self._inject()
         return True
 
     def _inject(self) -> None:
