@@ -247,3 +247,27 @@ def test_inflow_area_releases_layers_on_its_lattice(tmp_path):
     assert first["x"].min() > 2.0 and first["x"].max() < 5.0 + 0.5 * 0.5 * 0.5  # moved at most u dt downslope
     assert np.all(first["ux"] > 0) and np.allclose(first["uy"], 0.0)
     assert np.max(np.abs(budget(ds))) <= 1e-12 * 2.4
+
+
+def test_particle_buffers_are_allocated_once(tmp_path):
+    """The buffers get room for every inflow particle before the first step, and splitting keeps that
+    room: the capacity never grows during a run that splits and injects."""
+    from dfpipe.inflow import plan
+    from dfpipe.runout import params, solver
+    from dfpipe.runout.simulate import _grid_of
+
+    csv = write_csv(tmp_path / "q.csv", "time_s,discharge_m3_s\n0,0\n1,3\n4,3\n5,0\n")
+    terrain = inclined_plane(25.0, 30.0, 8.0, 0.5, 2.0, 0.4)
+    scene = scene_with([{"hydrograph": csv, "line": [[3.0, -3.0], [3.0, 3.0]]}],
+                       friction={"friction_angle_deg": 5.0, "manning_n": 0.03},
+                       time={"end_time": 6.0, "output_interval": 1.0}, stop_at_rest={"enabled": False})
+    p = params.from_scene(scene)
+    grid = _grid_of(terrain, "t")
+    pl = plan(scene["inflow"], 0.5, p.g, str, None)
+    z, release = terrain["elevation"].values, terrain["release_thickness"].values
+    run = solver.Runout(grid, z, np.ones(z.shape, bool), release, None, None, [], p, inflow=pl)
+    cap = run.buf.cap
+    assert cap >= run.n + pl.particles
+    rec, *_ = run.run()
+    assert run.buf.cap == cap and run.in_left == 0
+    assert max(rec.particles) > run.particles_initial + pl.particles  # it did split

@@ -217,6 +217,7 @@ class Runout:
                  inflow=None):
         self.t_wall0 = _time.perf_counter()
         self.inflow, self.in_next, self.injected = inflow, 0, 0.0  # a dfpipe.inflow.InflowPlan
+        self.in_left = inflow.particles if inflow is not None else 0  # its particles still to inject
         self.p, self.progress, self.snapshots = p, progress, snapshots
         ny, nx = self.shape = grid.shape
         self.area = grid.dx * grid.dy
@@ -408,7 +409,7 @@ class Runout:
             li = int(pl.line[e])
             a, b = int(pl.start[li]), int(pl.start[li + 1])
             m, n = b - a, self.n
-            if n + m > buf.cap:  # only when splitting used the room kept for the inflow
+            if n + m > buf.cap:  # never: the buffers keep room for every row to come (_split)
                 buf.grow(max(2 * buf.cap, n + m + 1024))
             s = buf.state
             u = float(pl.speed[e])
@@ -431,6 +432,7 @@ class Runout:
             s[PERP, sl] = self.spacing
             s[LAREA, sl] = -1.0
             self.injected += m * v
+            self.in_left -= m
             self.n = n + m
             self.in_next += 1
 
@@ -516,10 +518,11 @@ class Runout:
             return
         c = particles.count_splits(buf.state, n, rule)
         if c and n < p.max_particles:
-            if n + 3 * c > buf.cap:
-                buf.grow(max(2 * buf.cap, n + 3 * c + 1024))
+            keep = self.in_left  # the room kept for the particles of the inflow rows still to come
+            if n + 3 * c + keep > buf.cap:
+                buf.grow(max(2 * buf.cap, n + 3 * c + keep + 1024))
             self.n = particles.split(buf.state, n, rule, buf.sxx, buf.syy, buf.sxy, buf.cell, self.cross_mask,
-                                     min(p.max_particles, buf.cap))
+                                     min(p.max_particles, buf.cap - keep))
 
     def _advance(self, hit: bool) -> bool:
         """Time and step count, progress, the rest test, and the output at output times. True when
