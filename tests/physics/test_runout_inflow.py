@@ -271,3 +271,14 @@ def test_particle_buffers_are_allocated_once(tmp_path):
     rec, *_ = run.run()
     assert run.buf.cap == cap and run.in_left == 0
     assert max(rec.particles) > run.particles_initial + pl.particles  # it did split
+
+
+def test_inflow_only_scene_prices_its_output_frames(tmp_path, monkeypatch):
+    csv = write_csv(tmp_path / "q.csv", GOOD)
+    terrain = inclined_plane(20.0, 30.0, 8.0, 0.5, 1.0, 0.0)
+    monkeypatch.setenv("DFPIPE_MAX_MEMORY_GB", "0.001")
+    scene = scene_with([{"hydrograph": csv, "line": [[3.0, -3.0], [3.0, 3.0]]}],
+                       time={"end_time": 1000.0, "output_interval": 1.0})
+    with pytest.raises(InputError, match="output frames") as exc:
+        simulate(terrain, scene)
+    assert exc.value.key == "runout.time.output_interval"

@@ -73,6 +73,8 @@ def check_sizes(p, grid: Grid, release: np.ndarray, valid: np.ndarray, snapshots
                  f"of {cells:.3g} cells", file, "runout.time.output_interval")
     area = grid.dx * grid.dy
     inside = (release > 0) & valid
+    if not inside.any():  # an inflow-only scene: its particles are priced by inflow_plan
+        return
     spacing = default_spacing(p, float(np.count_nonzero(inside)) * area, grid.dx)
     rows, cols = np.nonzero(inside)
     box = (float(cols.max() - cols.min() + 1) * grid.dx) * (float(rows.max() - rows.min() + 1) * grid.dy)
@@ -194,8 +196,7 @@ def simulate(terrain: xr.Dataset | Fields, scene: dict, progress=None, snapshots
         gauge_mask = np.asarray(terrain["gauge_mask"].transpose("y", "x").values).astype(np.int32)
     p = _params.from_scene(scene)
     inflow = inflow_plan(scene, p, grid, release, valid, snapshots, elevation)
-    if np.any(release > 0):
-        check_sizes(p, grid, release, valid, snapshots, scene.get("_file"))
+    check_sizes(p, grid, release, valid, snapshots, scene.get("_file"))
     rec, peaks, erosion, info = run(grid, elevation, valid, release, erodible, gauge_mask,
                                     [g["line"] for g in gauges], p, progress=progress, snapshots=snapshots,
                                     normal_z=_field(terrain, "normal_z", terrain_file, required=False),
