@@ -401,3 +401,32 @@ def test_member_signature_hashes_each_scene_file_once_and_follows_its_content(tm
     os.utime(dem, ns=(dem.stat().st_atime_ns, dem.stat().st_mtime_ns + 10**9))
     assert sampling.signature(scene, {"member": 0}) not in first
     assert reads == ["dem.tif", "dem.tif"]
+
+
+def test_gauge_bands_and_share_reached(tmp_path):
+    """Gauge percentiles over members on the longest member's output times (a member that ended early
+    counts 0 after it), and the share of members whose flow reached each gauge."""
+    from dfpipe.ensemble.member import member_dataset
+
+    block, _ = synthetic_members(tmp_path / "maps", n=2)
+    scene = {"name": "syn", "ensemble": block, "runout": {"time": {"end_time": 3.0}}}
+    y, x = np.array([3.0, 1.0]), np.array([1.0, 3.0])
+    series = [np.array([[0.0, 2.0, 1.0, 0.5], [0.0, 0.0, 0.0, 0.0]]), np.array([[0.0, 4.0, 0.0], [0.0, 1.0, 0.0]]),
+              np.array([[0.0, 1.0, 3.0, 2.0], [0.0, 0.0, 0.0, 0.0]])]
+    files = []
+    for i, q in enumerate(series):
+        zeros = np.zeros((2, 2))
+        runout = xr.Dataset({v: (("y", "x"), zeros) for v in ("peak_flow_thickness", "peak_speed", "peak_pressure",
+                                                                 "arrival_time")}
+                            | {"gauge_discharge": (("gauge", "time"), q)},
+                            coords={"y": y, "x": x, "gauge": ["fan", "apex"], "time": np.arange(q.shape[1], dtype=float)})
+        ds = member_dataset(runout, scene, i, {"member": sampling.member_name(i)})
+        path = tmp_path / f"m{i}.nc"
+        write_member(ds, path, CRS_WKT, None)
+        files.append(str(path))
+    ds, _, _ = agg.aggregate(block, files)
+    padded = np.stack([np.pad(q, ((0, 0), (0, 4 - q.shape[1]))) for q in series])
+    pct = np.asarray(block["percentiles"], dtype=float)
+    np.testing.assert_allclose(ds["gauge_discharge_percentile"].values, np.percentile(padded, pct, axis=0))
+    assert ds["gauge_reached_share"].values.tolist() == pytest.approx([1.0, 1 / 3])
+    assert list(ds["gauge"].values) == ["fan", "apex"] and ds["time"].values.tolist() == [0.0, 1.0, 2.0, 3.0]

@@ -44,6 +44,11 @@ VARIABLES = {
     "class_probability_{scheme}": Var(("class_{scheme}", "y", "x"), "1", "fraction of members in each {scheme} class"),
     "max_standard_error": Var(("members_used", "map"), "1", "largest per-cell Monte Carlo standard error of each "
                               "probability map after the first n members"),
+    "gauge_discharge_percentile": Var(("percentile", "gauge", "time"), "m3 s-1",
+                                      "percentile of the gauge discharge over members (linear between members; a member at rest or ended "
+                                      "counts 0 after its last output time)", "scenes with gauges"),
+    "gauge_reached_share": Var(("gauge",), "1", "fraction of members whose flow reached the gauge (discharge above "
+                               "0 at some output time)", "scenes with gauges"),
 }
 
 
@@ -132,12 +137,39 @@ class Accumulator:
         self.mask = None
         self.se_history = []  # per member count: the largest standard error of each probability map
         self.rows = []
+        self.gauges: list[tuple[list[str], np.ndarray, np.ndarray]] = []  # per member: names, time, discharge
 
     def map_labels(self) -> list[str]:
         labels = [f"P[{q} > {t:g} {UNITS[q]}]" for q in LOG_QUANTITIES for t in self.thresholds[q]]
         return labels + [f"P[{s} = {c['name']}]" for s, table in self.schemes.items() for c in table]
 
+    def add_gauges(self, member: xr.Dataset) -> None:
+        if "gauge_discharge" in member.variables:
+            self.gauges.append(([str(g) for g in member["gauge"].values], member["time"].values.astype(float),
+                                np.asarray(member["gauge_discharge"].values, dtype=float)))
+
+    def gauge_bands(self, ds: xr.Dataset) -> None:
+        """Percentile bands of the gauge series over members, and the share that reached each gauge."""
+        if not self.gauges or len(self.gauges) != self.n:
+            return
+        names = self.gauges[0][0]
+        if any(g[0] != names for g in self.gauges):
+            raise InputError("members have different gauges", key="gauge")
+        time = max((g[1] for g in self.gauges), key=len)
+        series = np.zeros((self.n, len(names), time.size))
+        for m, (_, t, q) in enumerate(self.gauges):
+            if not np.allclose(t, time[:t.size]):
+                raise InputError("members have different output times (runout.time.output_interval)", key="time")
+            series[m, :, :t.size] = q
+        pct = np.asarray(self.block["percentiles"], dtype=float)
+        ds.coords["gauge"] = ("gauge", names)
+        ds.coords["time"] = ("time", time, {"units": "s", "long_name": "output time of the members"})
+        ds["gauge_discharge_percentile"] = array(VARIABLES, "gauge_discharge_percentile",
+                                                 np.percentile(series, pct, axis=0))
+        ds["gauge_reached_share"] = array(VARIABLES, "gauge_reached_share", (series > 0).any(axis=2).mean(axis=0))
+
     def add(self, member: xr.Dataset, name: str = "member") -> None:
+        self.add_gauges(member)
         if member["peak_flow_thickness"].shape != self.shape:
             raise InputError(f"grid {member['peak_flow_thickness'].shape} differs from the first member's "
                              f"{self.shape}", file=name, key="peak_flow_thickness")
@@ -239,6 +271,7 @@ class Accumulator:
             arrival_bin_width_s=self.ranges["arrival_time"][1],
             standard_error="sqrt(p (1 - p) / N) per cell; max_standard_error attribute: its largest value per map",
         )
+        self.gauge_bands(ds)
         cut = cut_short(self.rows)
         ds.attrs["members_cut_short"] = len(cut)
         ds.attrs["members_cut_short_names"] = " ".join(cut)

@@ -14,6 +14,8 @@ from dfpipe.variables import Var, array
 # (written by member_dataset, shown in docs/interfaces.md); {scheme} is an intensity scheme.
 VARIABLES = {
     "class_{scheme}": Var(("y", "x"), "1", "{scheme} class (0 none)"),
+    "gauge_discharge": Var(("gauge", "time"), "m3 s-1", "discharge through the gauge line (the runout's series)",
+                           "scenes with gauges"),
 }
 PEAKS = {  # member-file variable: (runout.nc variable, AvaFrame result type or None)
     "peak_flow_thickness": ("peak_flow_thickness", "pft"),
@@ -129,6 +131,11 @@ def member_dataset(runout: xr.Dataset, scene: dict, index: int, row: dict) -> xr
         ds[f"class_{scheme}"] = (dims, values, {
             **a, "flag_values": np.arange(len(names) + 1, dtype=np.int8),
             "flag_meanings": " ".join(["none", *names]), "rules": "; ".join(classes.describe(table))})
+    if "gauge_discharge" in runout.variables and "gauge" in runout.coords:
+        ds.coords["gauge"] = ("gauge", [str(g) for g in runout["gauge"].values])
+        ds.coords["time"] = ("time", runout["time"].values.astype(np.float64), {"units": "s"})
+        ds["gauge_discharge"] = array(VARIABLES, "gauge_discharge",
+                                      np.nan_to_num(runout["gauge_discharge"].values.astype(np.float64)))
     ro = scene.get("runout") or {}
     ds.attrs.update(member=sampling.member_name(index), member_index=int(index), scene=str(scene.get("name", "")),
                     end_time=float(((ro.get("time") or {}).get("end_time")) or float(runout["time"][-1])),

@@ -67,6 +67,30 @@ def _panels(x, y, shade, fields, label, cmap, title, vmin=None, vmax=None, colou
     return figures.png_bytes(fig)
 
 
+def _gauge_bands(ds, scene: str, n: int) -> bytes:
+    import matplotlib.pyplot as plt
+
+    pct = [float(p) for p in ds["percentile"].values]
+    t = ds["time"].values
+    names = [str(g) for g in ds["gauge"].values]
+    fig, axes = plt.subplots(len(names), 1, figsize=(7, 2.4 * len(names) + 0.6), squeeze=False, sharex=True)
+    q = ds["gauge_discharge_percentile"].values
+    lo, hi = int(np.argmin(pct)), int(np.argmax(pct))
+    mid = int(np.argmin(np.abs(np.asarray(pct) - 50.0)))
+    for g, ax in enumerate(axes[:, 0]):
+        ax.fill_between(t, q[lo, g], q[hi, g], color="tab:blue", alpha=0.3,
+                        label=f"{pct[lo]:g}-{pct[hi]:g}th percentile")
+        ax.plot(t, q[mid, g], color="tab:blue", lw=1.2, label=f"{pct[mid]:g}th percentile")
+        share = float(ds["gauge_reached_share"].values[g])
+        ax.set_title(f"gauge {names[g]}: reached by {100 * share:.0f} % of members", fontsize=9)
+        ax.set_ylabel("Q (m3/s)", fontsize=8)
+        ax.tick_params(labelsize=7)
+    axes[-1, 0].set_xlabel("time t (s)", fontsize=8)
+    axes[0, 0].legend(fontsize=7, loc="upper right")
+    fig.suptitle(f"{scene}: gauge discharge over {n} members", fontsize=10)
+    return figures.png_bytes(fig)
+
+
 def _se_figure(ds) -> bytes:
     import matplotlib.pyplot as plt
 
@@ -163,6 +187,14 @@ def build(study: Study, scene: str, grid: Grid | None) -> Section:
         section.tables.append(Table("Cells per class: where the class has probability >= 0.5, where it is > 0, "
                                     "and the largest standard error", ["scheme", "class", "cells p >= 0.5",
                                                                        "cells p > 0", "max SE"], rows))
+    if "gauge_discharge_percentile" in ds.variables:
+        section.figures.append(Figure(f"{s}_ensemble_gauges.png", _gauge_bands(ds, scene, n),
+                                      f"{scene}: gauge discharge over the {n} members, the band between the lowest "
+                                      "and highest percentile of the ensemble block and the median "
+                                      "(gauge_discharge_percentile in ensemble.nc)."))
+        section.tables.append(Table("Share of members whose flow reached each gauge", ["gauge", "share reached"],
+                                    [[str(g), float(v)] for g, v in zip(ds["gauge"].values,
+                                                                        ds["gauge_reached_share"].values)]))
     section.figures.append(Figure(f"{s}_ensemble_standard_error.png", _se_figure(ds),
                                   f"{scene}: largest per-cell Monte Carlo standard error of each probability map "
                                   "against the number of members aggregated (max_standard_error in ensemble.nc); "

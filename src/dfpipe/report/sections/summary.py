@@ -127,6 +127,10 @@ def ensemble_headlines(study: Study, scene: str) -> list[str]:
     if cut:
         out.append(f"warning — {cut} of {n} ensemble members reached their end time still moving "
                    f"({ds.attrs.get('members_cut_short_names', '')}): the probability maps include flows cut short")
+    if "gauge_reached_share" in ds.variables:
+        for g, share in zip(ds["gauge"].values, ds["gauge_reached_share"].values):
+            out.append(("warning — " if share == 0 else "") + f"gauge {g} reached by {100 * float(share):.0f} % of "
+                       f"the {n} ensemble members")
     cell = abs(float(ds["x"].values[1] - ds["x"].values[0])) * abs(float(ds["y"].values[1] - ds["y"].values[0]))
     for var in ("probability_peak_flow_thickness", "probability_peak_pressure"):
         if var not in ds.variables:
