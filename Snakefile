@@ -49,3 +49,22 @@ onsuccess:
     # the last line on screen says where the result is
     if report_targets() and Path(REPORT_HTML).is_file():
         print(f"dfpipe: study report {Path(REPORT_HTML).resolve()}")
+
+
+def _warn_unset_slurm_settings():
+    """Under the Slurm executor, say once when the account or partition is left to the plugin's guess."""
+    plugin = getattr(workflow.executor_plugin, "name", None) if workflow.executor_plugin else None
+    if plugin != "slurm":
+        return
+    try:
+        given = set(workflow.resource_settings._parsed_default_resources.keys())
+    except Exception:  # noqa: BLE001 - a Snakemake without this attribute: say nothing rather than fail
+        return
+    missing = [k for k in ("slurm_account", "slurm_partition") if k not in given]
+    if missing:
+        print(f"dfpipe: {' and '.join(missing)} not set under default-resources (profiles/slurm/config.yaml): "
+              "the plugin guesses the account and takes the default partition (docs/cluster.md, Quick start)",
+              file=sys.stderr)
+
+
+_warn_unset_slurm_settings()
