@@ -67,4 +67,5 @@ def _warn_unset_slurm_settings():
               file=sys.stderr)
 
 
-_warn_unset_slurm_settings()
+onstart:
+    _warn_unset_slurm_settings()  # the executor is known only once the run starts
