@@ -57,7 +57,7 @@ def march(h, s0, t_end, dt, gamma=0.0):
     out = [s0.copy()]
     lw = law(gamma)
     for _ in range(int(round(t_end / dt))):
-        physics.kick(ux, uy, uz, zero, zero, bed_at, hh, n, dt, lw)
+        physics.kick(ux, uy, uz, zero, zero, bed_at, hh, n, dt, lw, np.ones(n))
         out.append(np.sqrt(ux * ux + uy * uy + uz * uz))
     return np.array(out)
 
@@ -197,7 +197,7 @@ def test_serial_and_parallel_kicks_agree():
         with dispatch.forced(build):
             dispatch.use_parallel(1, 1)
             ux, uy, uz = s0 * COS, np.zeros(n), -s0 * SIN
-            physics.kick(ux, uy, uz, zero, zero, bed_at, h, n, 0.01, law())
+            physics.kick(ux, uy, uz, zero, zero, bed_at, h, n, 0.01, law(), np.ones(n))
             out[build] = np.sqrt(ux * ux + uy * uy + uz * uz)
     assert np.allclose(out["serial"], out["parallel"], rtol=1e-13, atol=0.0)
     # and each speed solves the backward-Euler step s = s* - dt g_n mu(h, s) (or stopped)

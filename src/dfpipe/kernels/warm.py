@@ -75,6 +75,9 @@ def _pore_pressure_kernels() -> None:
     lam, h, u, vol = np.full(n, 0.8), np.full(n, 0.2), np.ones(n), np.ones(n)
     pore_pressure.evolve(lam, h, u, u, u, n, 0.01, pore_pressure.PoreLaw(1e-3, 0.5, 0.1, 1e-4))
     pore_pressure.mix_entrained(lam, vol, 1.5 * vol, n, 0.5)
+    out = np.empty(n)
+    pore_pressure.friction_factor(lam, n, out)
+    pore_pressure.basal_pressure(lam, h, np.full(n, 9.81), n, 2000.0, out)
 
 
 def reservoir(folder: Path, build: str) -> None:
