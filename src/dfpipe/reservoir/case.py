@@ -15,7 +15,7 @@ from dfpipe.errors import InputError
 from dfpipe.reservoir import geometry as geo
 from dfpipe.reservoir.inflow import Hydrograph
 from dfpipe.reservoir.material import DEBRIS, MAX_CONCENTRATION, WATER, concentration_of, mixture_density
-from dfpipe.reservoir.solver import (MPS, NUMERICS, STILL_WATER, STILL_WATER_MAX_RELAXATION,
+from dfpipe.reservoir.solver import (MPS, NUMERICS, CONSISTENT, CONSISTENT_RELAXATION, STILL_WATER, STILL_WATER_MAX_RELAXATION,
                                      STILL_WATER_RELAXATION, Materials, Settings)
 from dfpipe.reservoir.splash import height_above_flow
 from dfpipe.variables import Var, array
@@ -190,11 +190,15 @@ def settings_of(block: dict, speed: float = 0.0) -> Settings:
     its ``pressure_scheme`` (solver.STILL_WATER for still_water) and ``speed``."""
     n = block["numerics"]
     scheme = STILL_WATER if n.get("pressure_scheme") == "still_water" else {}
-    if scheme and n["density_relaxation"] > STILL_WATER_MAX_RELAXATION:
+    values = {name: n[key] for name, key in NUMERICS.items()}
+    if n.get("pressure_scheme") == "consistent":
+        scheme = CONSISTENT
+        values["density_relaxation"] = CONSISTENT_RELAXATION
+    elif scheme and n["density_relaxation"] > STILL_WATER_MAX_RELAXATION:
         log.warning("numerics.pressure_scheme still_water with density_relaxation %g: above %g a still tank's "
                     "interior mode grows (docs/reservoir.md, Still water; %g tested)", n["density_relaxation"],
                     STILL_WATER_MAX_RELAXATION, STILL_WATER_RELAXATION)
-    return Settings(l0=n["l0"], speed_scale=speed, **{name: n[key] for name, key in NUMERICS.items()}, **scheme)
+    return Settings(l0=n["l0"], speed_scale=speed, **{**values, **scheme})
 
 
 class Probes:

@@ -21,7 +21,7 @@ import numpy as np
 
 from dfpipe.dispatch import jit, use_parallel
 from dfpipe.errors import SolverError
-from dfpipe.reservoir import linear
+from dfpipe.reservoir import linear, lsmps
 from dfpipe.reservoir.collision import collide
 from dfpipe.reservoir.kernel import Reference, make_reference, pair_weights
 from dfpipe.reservoir.material import effective_viscosity
@@ -39,7 +39,7 @@ from dfpipe.reservoir.operators import (
     wall_load,
     viscous_acceleration,
 )
-from dfpipe.reservoir.walls import Contacts, Walls, push_out_of_walls
+from dfpipe.reservoir.walls import WS_HX, WS_HY, Contacts, Walls, push_out_of_walls
 
 log = logging.getLogger("dfpipe.reservoir")
 
@@ -53,7 +53,8 @@ NUMERICS = dict(dt_max="dt", courant="courant", surface_beta="surface_beta",
                 density_relaxation="density_relaxation", compressibility="compressibility",
                 collision_distance="collision_distance", collision_coefficient="collision_coefficient",
                 pressure_rtol="pressure_rtol", viscosity_rtol="viscosity_rtol", max_iterations="max_iterations",
-                regularisation="regularisation", max_speed="max_speed")
+                regularisation="regularisation", max_speed="max_speed",
+                shifting_coefficient="shifting_coefficient", surface_distribution="surface_distribution")
 
 
 def _numerics(field_name: str):
@@ -67,6 +68,16 @@ def _numerics(field_name: str):
 STILL_WATER = dict(corrected_gradient=True, relaxation_near_surface=False, incremental_compressibility=True)
 STILL_WATER_RELAXATION = 0.001
 STILL_WATER_MAX_RELAXATION = 0.003  # the largest gamma measured to hold the tank (case.settings_of warns above)
+
+# The Settings fields of numerics.pressure_scheme "consistent" (docs/reservoir.md, Consistent scheme):
+# least-squares MPS gradient, divergence and PPE Laplacian (module lsmps), free surface by number
+# density and neighbour distribution, particle shifting instead of collisions, no clipping of
+# interior pressures, incremental quasi-compressibility, density relaxation away from the surface only
+CONSISTENT = dict(consistent=True, relaxation_near_surface=False, incremental_compressibility=True,
+                  surface_min_neighbours=5)
+CONSISTENT_RELAXATION = 0.001  # gamma of the consistent scheme (case.settings_of; docs/reservoir.md)
+SURFACE_SPARSE_BETA = 0.8  # consistent scheme: n < 0.8 n0 is free surface whatever the distribution
+SHIFT_VELOCITY = True  # consistent scheme: carry the velocity to the shifted position (lsmps.shift)
 
 # corrected_gradient keeps the plain gradient where det(2 M_i / n0) is below this (1 on a full
 # lattice, 0.43 for the surface row of one): too few neighbours to invert the corrective matrix
@@ -117,6 +128,13 @@ class Settings:
     corrected_gradient: bool = False  # operators.corrected_gradient instead of the minimum-pressure form
     relaxation_near_surface: bool = True  # False: no density-relaxation source next to the free surface
     incremental_compressibility: bool = False  # alpha (p - p_n)/dt^2 in the PPE instead of alpha p/dt^2
+    # the consistent scheme (CONSISTENT; module lsmps), off by default
+    consistent: bool = False
+    shifting_coefficient: float = _numerics("shifting_coefficient")  # A of D = A l0 |u| dt (consistent scheme)
+    surface_distribution: float = _numerics("surface_distribution")  # |sum w r|/(n0 l0) above which n < beta n0 is surface
+    surface_sparse_beta: float = SURFACE_SPARSE_BETA
+    consistent_repulsion: bool = True  # lsmps.repulsion on top of the consistent gradient
+    repulsion_range: float = 0.9  # in l0: pairs closer than this feel lsmps.repulsion
 
 
 @dataclass
@@ -247,7 +265,7 @@ class MPS:
         self.gravity = np.asarray(settings.gravity, dtype=float)
         self.nl = NeighbourList(self.re_lap, settings.period)
         self.viscosity_solver = linear.ViscositySolver()  # CSR and CG buffers of the implicit viscous step
-        self._w_lap = self._w_g = self._w_n = np.empty(0)
+        self._w_lap = self._w_g = self._w_n = self._w_ls = np.empty(0)
         self.w_lap = self.w_g = self.w_n = self._w_lap  # pair weights of the list per radius (_build_neighbours)
         self.contacts = Contacts()
         self.time = 0.0
@@ -274,6 +292,12 @@ class MPS:
         self._cluster_anchored = np.zeros(n, bool)
         self._work = np.zeros((n, 2))
         self._ustar = np.zeros((n, 2))  # u*, the predictor velocity (never the same array as vel)
+        if self.s.consistent:  # least-squares fit rows, fit order and wall sums of lsmps.coefficients
+            self.ls_rows = np.zeros((n, 15))
+            self.ls_order = np.zeros(n, np.int64)
+            self.ls_wall = np.zeros((n, lsmps.WALL_COLS))
+            self._dvel = np.zeros((n, 2))
+            self._near = np.zeros(n, bool)
         self._refresh()
 
     def keep(self, mask: np.ndarray) -> None:
@@ -307,6 +331,11 @@ class MPS:
             pair_weights(nl.r[:pairs], self.re_g, self.w_g)
         if self.re_n != self.re_lap:
             pair_weights(nl.r[:pairs], self.re_n, self.w_n)
+        if self.s.consistent:
+            if self._w_ls.shape[0] < pairs:
+                self._w_ls = np.empty(self._w_lap.shape[0])
+            self.w_ls = self._w_ls[:pairs]
+            lsmps.ls_weights(nl.r[:pairs], self.re_lap, self.w_ls)
 
     # -- time step ------------------------------------------------------------------
     def time_step(self, t_stop: float | None = None) -> float:
@@ -379,8 +408,9 @@ class MPS:
             _advect(self.pos, ustar, dt)
         else:
             _predict(self.vel, self._work, self.gravity, dt, self.pos, ustar)
-        collide(self.pos, ustar, self.rho, nl.start, nl.nbr, s.period, s.collision_distance * l0,
-                s.collision_coefficient, dt, self._work)
+        if not s.consistent:  # the consistent scheme shifts particles instead
+            collide(self.pos, ustar, self.rho, nl.start, nl.nbr, s.period, s.collision_distance * l0,
+                    s.collision_coefficient, dt, self._work)
         c.update(self.pos, self.walls, self.re_lap)
         push_out_of_walls(self.pos, ustar, c.count, c.dist, c.nx, c.ny, s.wall_min_distance * l0,
                           s.collision_coefficient)
@@ -391,7 +421,15 @@ class MPS:
         # 3. neighbours, number density, free surface
         self._build_neighbours()
         number_density(nl.start, self.w_n, c.sums, self.n)
-        self.surface = self.n < s.surface_beta * ref.n0_n
+        if s.consistent:
+            lsmps.free_surface(nl.start, nl.rx, nl.ry, self.w_n, c.sums[:, WS_HX:WS_HY + 1], self.n, ref.n0_n,
+                               s.surface_beta, s.surface_sparse_beta, s.surface_distribution, l0, self.surface)
+            near_surface(nl.start, nl.nbr, nl.r, self.re_g, self.surface, self._near)
+            lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_ls, self.re_lap, l0, ref.n0_g,
+                               self.coef, c.count, c.dist, c.nx, c.ny, self._near, self.ls_rows, self.ls_order,
+                               self.ls_wall)
+        else:
+            self.surface = self.n < s.surface_beta * ref.n0_n
         if s.surface_min_neighbours > 0:
             sparse_surface(nl.start, nl.r, self.re_n, s.surface_min_neighbours, self.surface)
         if s.surface_isolated_clusters:
@@ -400,12 +438,19 @@ class MPS:
                 self._cluster_anchored)
         t3 = time.perf_counter()
         # 4. pressure
-        pit = self._solve_pressure(ustar, dt)
+        pit = self._solve_pressure_consistent(ustar, dt) if s.consistent else self._solve_pressure(ustar, dt)
         t4 = time.perf_counter()
         # 5. correction
-        pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g, self.re_g,
-                          ref.n0_g, c.sums, c.count, c.dist, c.nx, c.ny, l0, self.grad)
-        if s.corrected_gradient:
+        if s.consistent:
+            lsmps.pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, self.w_ls, l0,
+                                    ref.n0_g, self.coef, self.ls_rows, self.ls_order, self.ls_wall, self.grad)
+            if s.consistent_repulsion:
+                lsmps.repulsion(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g,
+                                ref.n0_g, s.repulsion_range * l0, self.grad)
+        else:
+            pressure_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g,
+                              self.re_g, ref.n0_g, c.sums, c.count, c.dist, c.nx, c.ny, l0, self.grad)
+        if s.corrected_gradient and not s.consistent:
             corrected_gradient(self.p, self.rho, self.gravity, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g,
                                ref.n0_g, c.sums, CORRECTION_MIN_DET, self.grad)
         wall_load(self.p, ustar if implicit else self.vel, self.eta, c.count, c.dist, c.nx, c.ny, c.grp,
@@ -413,7 +458,10 @@ class MPS:
         limited = _correct(ustar, self.grad, self.rho, dt,
                            s.correction_limit * np.sqrt(float(np.hypot(*self.gravity)) * l0), s.correction_ratio,
                            self.vel, self.pos)
-        if s.shifting > 0.0:
+        if s.consistent:
+            if s.shifting_coefficient > 0.0 or s.shifting > 0.0:
+                self._shift_consistent(dt)
+        elif s.shifting > 0.0:
             self._shift()
         c.update(self.pos, self.walls, self.re_lap)
         push_out_of_walls(self.pos, self.vel, c.count, c.dist, c.nx, c.ny, s.wall_min_distance * l0,
@@ -447,6 +495,43 @@ class MPS:
             nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.re_g, self.ref.n0_g, c.sums, self.surface,
             self.s.shifting * l0 * l0, self.s.shifting_max * l0, self._work)
         self.pos += self._work
+
+    def _shift_consistent(self, dt: float) -> None:
+        """lsmps.shift on the step's neighbour list (positions at x*, as _shift)."""
+        nl, c, l0, ref = self.nl, self.contacts, self.s.l0, self.ref
+        self.counters.capped_shifts += lsmps.shift(
+            self.vel, dt, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_g, ref.n0_g, c.sums, self.surface,
+            self.s.shifting_coefficient, self.s.shifting, l0, self.s.shifting_max * l0, self.coef, self.w_ls, self.ls_rows,
+            self.ls_order, self._work, self._dvel)
+        self.pos += self._work
+        if SHIFT_VELOCITY:
+            self.vel += self._dvel
+
+    def _solve_pressure_consistent(self, ustar: np.ndarray, dt: float) -> int:
+        s, ref, nl, c, l0 = self.s, self.ref, self.nl, self.contacts, self.s.l0
+        ps = getattr(self, "consistent_solver", None)
+        if ps is None:
+            ps = self.consistent_solver = lsmps.PressureSolver()
+        if self.surface.all():
+            self.p[:] = 0.0
+            return 0
+        alpha = s.compressibility / dt**2
+        ps.assemble(nl, self.w_ls, l0, ref.n0_g, self.coef, self.ls_rows, self.ls_order, self.surface, self.rho,
+                    alpha, self.coef * ref.n0_lap, ref.n0_lap if s.surface_ghosts else 0.0, c.sums)
+        div = self._div = getattr(self, "_div", None)
+        if div is None or div.shape[0] != self.p.shape[0]:
+            div = self._div = np.zeros(self.p.shape[0])
+        lsmps.divergence(ustar, nl.start, nl.nbr, nl.rx, nl.ry, self.w_ls, l0, ref.n0_g, self.coef, self.ls_rows,
+                         self.ls_order, self.ls_wall, dt * self.gravity, c.count, c.nx, c.ny, div)
+        if not s.relaxation_near_surface:
+            np.logical_not(self._near, out=self._relaxed)
+        lsmps.pressure_rhs(div, self.n, ref.n0_n, dt, s.density_relaxation, self.surface, self._relaxed,
+                           alpha if s.incremental_compressibility else 0.0, self.p, self.gravity, self.ls_wall,
+                           ps.rhs)
+        it, res = ps.solve(self.p, s.pressure_rtol, s.max_iterations)
+        if res > 10 * s.pressure_rtol:
+            raise SolverError(f"pressure solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
+        return it
 
     def _solve_pressure(self, ustar: np.ndarray, dt: float) -> int:
         s, ref, nl, c = self.s, self.ref, self.nl, self.contacts

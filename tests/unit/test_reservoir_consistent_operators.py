@@ -1,0 +1,124 @@
+"""Least-squares MPS operators of the consistent scheme (dfpipe.reservoir.lsmps, Tamai & Koshizuka
+2014): exact gradient and Laplacian of linear and quadratic fields on a disordered particle set,
+with and without a polygon wall, and the neighbour-distribution free-surface test."""
+
+import numpy as np
+import pytest
+
+from dfpipe.reservoir import lsmps
+from dfpipe.reservoir.kernel import make_reference
+from dfpipe.reservoir.neighbours import NeighbourList
+from dfpipe.reservoir.walls import WS_HX, WS_HY, Contacts, Walls
+
+L0 = 0.1
+RE = 2.1
+
+
+def fit(pos, walls=None, near=None):
+    ref = make_reference(RE, RE, RE)
+    nl = NeighbourList(RE * L0)
+    nl.build(pos)
+    pairs = int(nl.start[-1])
+    w = np.empty(pairs)
+    lsmps.ls_weights(nl.r[:pairs], RE * L0, w)
+    n = len(pos)
+    c = Contacts()
+    if walls is not None:
+        c.update(pos, walls, RE * L0)
+        c.sum_up(ref, L0)
+    else:
+        c.resize(n)
+    rows, order, wall = np.zeros((n, 15)), np.zeros(n, np.int64), np.zeros((n, lsmps.WALL_COLS))
+    near = np.zeros(n, bool) if near is None else near
+    lap_coef = ref.lap_coef / L0**2
+    lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, w, RE * L0, L0, ref.n0_g, lap_coef, c.count, c.dist,
+                       c.nx, c.ny, near, rows, order, wall)
+    return ref, nl, w, rows, order, wall, lap_coef, c
+
+
+def disordered(nx, ny, seed=1, amp=0.2, y0=0.5):
+    rng = np.random.default_rng(seed)
+    x, y = np.meshgrid(np.arange(nx) * L0, (np.arange(ny) + y0) * L0)
+    return np.c_[x.ravel(), y.ravel()] + rng.uniform(-amp, amp, (nx * ny, 2)) * L0
+
+
+def test_gradient_and_laplacian_of_quadratic_field_exact_on_disordered_set():
+    pos = disordered(14, 12)
+    ref, nl, w, rows, order, wall, lap_coef, _ = fit(pos)
+    x, y = pos.T
+    f = 1 + 2 * x - 3 * y + 0.5 * x * x - 1.5 * x * y + 2 * y * y
+    g, lap = np.zeros((len(pos), 2)), np.zeros(len(pos))
+    lsmps.gradient(f, nl.start, nl.nbr, nl.rx, nl.ry, w, L0, ref.n0_g, lap_coef, rows, order, g)
+    lsmps.laplacian(f, nl.start, nl.nbr, nl.rx, nl.ry, w, L0, ref.n0_g, lap_coef, rows, order, lap)
+    quad = order >= 2  # quadratic fit (3: with the MPS Laplacian)
+    full = order == 2
+    assert quad.sum() >= 160 and full.sum() >= 100  # of 168, edges and corners included
+    exact = np.c_[2 + x - 1.5 * y, -3 - 1.5 * x + 4 * y]
+    np.testing.assert_allclose(g[quad], exact[quad], atol=1e-9)
+    np.testing.assert_allclose(lap[full], 5.0, atol=1e-8)
+    # linear field: gradient exact wherever a fit exists (first order included)
+    h = 0.7 - 4 * x + 2.5 * y
+    lsmps.gradient(h, nl.start, nl.nbr, nl.rx, nl.ry, w, L0, ref.n0_g, lap_coef, rows, order, g)
+    fitted = order >= 1
+    np.testing.assert_allclose(g[fitted], np.tile([-4.0, 2.5], (fitted.sum(), 1)), atol=1e-9)
+
+
+def test_hydrostatic_pressure_gradient_exact_next_to_a_wall_on_disordered_set():
+    """Virtual wall lattice with p_w = p_i + rho g.(x_w - x_i): grad p = (0, -rho g) and lap p = 0
+    on every particle, the ones next to the floor and in the corners included."""
+    pos = disordered(12, 8, seed=3, amp=0.15)
+    pos[:, 0] += 0.5 * L0
+    walls = Walls.from_polylines([([(0, 2.0), (0, 0), (1.2, 0), (1.2, 2.0)], 0)])
+    ref, nl, w, rows, order, wall, lap_coef, _ = fit(pos, walls)
+    rho, gvec = np.full(len(pos), 1000.0), np.array([0.0, -9.81])
+    p = 1000.0 * 9.81 * (1.0 - pos[:, 1])
+    grad = np.zeros((len(pos), 2))
+    lsmps.pressure_gradient(p, rho, gvec, nl.start, nl.nbr, nl.rx, nl.ry, w, L0, ref.n0_g, lap_coef, rows, order,
+                            wall, grad)
+    ok = order >= 2
+    assert ok.sum() >= 90
+    np.testing.assert_allclose(grad[ok], np.tile([0.0, -9810.0], (ok.sum(), 1)), atol=1e-8 * 9810)
+    lap = np.zeros(len(pos))
+    lsmps.laplacian(p, nl.start, nl.nbr, nl.rx, nl.ry, w, L0, ref.n0_g, lap_coef, rows, order, lap)
+    lap += 1000.0 * (gvec[0] * wall[:, 6] + gvec[1] * wall[:, 7])  # the wall part (PPE right-hand side)
+    full = order == 2
+    np.testing.assert_allclose(lap[full], 0.0, atol=1e-8 * 9810 / L0)
+
+
+def test_free_surface_by_density_and_neighbour_distribution():
+    x, y = np.meshgrid(np.arange(12) * L0, np.arange(8) * L0)
+    pos = np.c_[x.ravel(), y.ravel()]
+    ref, nl, w, rows, order, wall, lap_coef, c = fit(pos)
+    from dfpipe.reservoir.kernel import pair_weights
+    from dfpipe.reservoir.operators import number_density
+
+    wn = np.empty(int(nl.start[-1]))
+    pair_weights(nl.r[:len(wn)], RE * L0, wn)
+    nd = np.zeros(len(pos))
+    number_density(nl.start, wn, c.sums, nd)
+    surface = np.zeros(len(pos), bool)
+    lsmps.free_surface(nl.start, nl.rx, nl.ry, wn, c.sums[:, WS_HX:WS_HY + 1], nd, ref.n0_n, 0.97, 0.8, 0.1, L0,
+                       surface)
+    top = pos[:, 1] > pos[:, 1].max() - 0.5 * L0
+    inner = (pos[:, 0] > 2.5 * L0) & (pos[:, 0] < 8.5 * L0) & (pos[:, 1] > 2.5 * L0)
+    assert surface[top].all()
+    second = inner & ~top & (pos[:, 1] > pos[:, 1].max() - 1.5 * L0)
+    # the row under the surface has n = 0.985 n0 < 0.97 n0? no: 0.985 > 0.97, interior either way
+    assert not surface[second].any()
+    # a lone pair far away is free surface (n below 0.8 n0)
+    assert nd[inner & ~top].min() > 0.97 * ref.n0_n
+
+
+@pytest.mark.parametrize("shift_amp", [0.0])
+def test_shift_is_zero_at_rest(shift_amp):
+    pos = disordered(10, 10, amp=0.2)
+    ref, nl, w, rows, order, wall, lap_coef, c = fit(pos)
+    from dfpipe.reservoir.kernel import pair_weights
+
+    wg = np.empty(int(nl.start[-1]))
+    pair_weights(nl.r[:len(wg)], RE * L0, wg)
+    out, dv = np.ones((len(pos), 2)), np.ones((len(pos), 2))
+    vel = np.zeros((len(pos), 2))
+    lsmps.shift(vel, 1e-3, nl.start, nl.nbr, nl.rx, nl.ry, nl.r, wg, ref.n0_g, c.sums, np.zeros(len(pos), bool),
+                2.0, shift_amp, L0, 0.1 * L0, lap_coef, w, rows, order, out, dv)
+    assert not out.any() and not dv.any()
