@@ -32,7 +32,7 @@ def fit(pos, walls=None, near=None):
     near = np.zeros(n, bool) if near is None else near
     lap_coef = ref.lap_coef / L0**2
     lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, w, RE * L0, L0, ref.n0_g, lap_coef, c.count, c.dist,
-                       c.nx, c.ny, near, rows, order, wall)
+                       c.nx, c.ny, near, np.zeros(n, bool), rows, order, wall)
     return ref, nl, w, rows, order, wall, lap_coef, c
 
 

@@ -137,14 +137,18 @@ def pair_coefficients(rows, order, i, rx, ry, w, l0, n0_g, lap_coef):
 
 
 @jit
-def coefficients(start, nbr, rx, ry, r, w, re, l0, n0_g, lap_coef, wcount, wdist, wnx, wny, near, rows, order, wall):
+def coefficients(start, nbr, rx, ry, r, w, re, l0, n0_g, lap_coef, wcount, wdist, wnx, wny, near, linear, rows, order,
+                 wall):
     """Fills ``rows`` (n, 15), ``order`` (n,) and the wall sums ``wall`` (n, WALL_COLS) of the fit
     for the neighbour list (pair weights ``w`` for radius ``re``, m) and the wall contacts (a few
     fixed scratch blocks per call, nothing per particle). ``near``: particles on or next to the free
     surface, whose Laplacian is the MPS one (order 3; their stencils are one-sided, where the LSMPS
     Laplacian has large negative coefficients and the PPE lost its diagonal weight: pressures of
     1e5-1e7 Pa in the dam break); so is that of any particle whose negative Laplacian coefficients
-    sum to more than LAPLACIAN_NEGATIVE_MAX of its positive ones."""
+    sum to more than LAPLACIAN_NEGATIVE_MAX of its positive ones. ``linear``: particles that get the
+    first-order fit (order 1) whatever their stencil (the free surface: a quadratic fit on a one-sided
+    stencil extrapolates the pressure noise of the flow behind a front particle into its gradient,
+    and front particles ran ahead at 2 m/s against 1.4 m/s in the dam break at a/20)."""
     kmax = int(np.ceil(re / l0)) + 1
     m = np.empty(NB * NB)
     inv = np.empty(NB * NB)
@@ -169,7 +173,7 @@ def coefficients(start, nbr, rx, ry, r, w, re, l0, n0_g, lap_coef, wcount, wdist
                     _monomials(vx / l0, vy / l0, q)
                     _add_moment(m, q, ls_weight(rr, re))
         ri = rows[i]
-        if _invert_spd(m, NB, inv, aug):
+        if not linear[i] and _invert_spd(m, NB, inv, aug):
             order[i] = 2
             for c in range(NB):
                 ri[c] = inv[0 * NB + c]
@@ -531,10 +535,10 @@ def bicgstab(indptr, indices, data, b, x, rtol, maxiter, work):
 
 
 @jit
-def _start_and_store(x, surface, p, store):
+def _start_and_store(x, surface, p, store, clip):
     for i in range(x.shape[0]):
         if store:
-            p[i] = 0.0 if surface[i] else x[i]
+            p[i] = 0.0 if surface[i] else (max(x[i], 0.0) if clip[i] else x[i])
         else:
             x[i] = 0.0 if surface[i] else p[i]
 
@@ -581,10 +585,11 @@ class PressureSolver:
         return sp.csr_matrix((self.data[:nnz].copy(), self.indices[:nnz].copy(), self.indptr[:n + 1].copy()),
                              shape=(n, n))
 
-    def solve(self, p: np.ndarray, rtol: float, maxiter: int) -> tuple[int, float]:
+    def solve(self, p: np.ndarray, rtol: float, maxiter: int, clip: np.ndarray) -> tuple[int, float]:
+        """BiCGSTAB from ``p``; the solution goes into ``p``, with p = max(p, 0) where ``clip``."""
         n = self.n
         x = self.work[10, :n]
-        _start_and_store(x, self.surface, p, False)
+        _start_and_store(x, self.surface, p, False, clip)
         it, res = bicgstab(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, maxiter,
                            self.work[:9, :n])
         if not np.isfinite(res) or res > rtol:  # a breakdown: once more from zero
@@ -592,7 +597,7 @@ class PressureSolver:
             k, res = bicgstab(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, maxiter,
                               self.work[:9, :n])
             it += k
-        _start_and_store(x, self.surface, p, True)
+        _start_and_store(x, self.surface, p, True, clip)
         self.iterations += it
         self.solves += 1
         return int(it), float(res)

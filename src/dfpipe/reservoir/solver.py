@@ -134,6 +134,9 @@ class Settings:
     surface_distribution: float = _numerics("surface_distribution")  # |sum w r|/(n0 l0) above which n < beta n0 is surface
     surface_sparse_beta: float = SURFACE_SPARSE_BETA
     consistent_repulsion: bool = True  # lsmps.repulsion on top of the consistent gradient
+    near_surface_mps_laplacian: bool = False  # consistent scheme: MPS Laplacian on and next to the surface
+    surface_linear_fit: bool = True  # consistent scheme: first-order fit on the free surface
+    clip_near_surface: bool = True  # consistent scheme: p = max(p, 0) on and next to the free surface only
     repulsion_range: float = 0.9  # in l0: pairs closer than this feel lsmps.repulsion
 
 
@@ -298,6 +301,7 @@ class MPS:
             self.ls_wall = np.zeros((n, lsmps.WALL_COLS))
             self._dvel = np.zeros((n, 2))
             self._near = np.zeros(n, bool)
+            self._none = np.zeros(n, bool)
         self._refresh()
 
     def keep(self, mask: np.ndarray) -> None:
@@ -426,8 +430,10 @@ class MPS:
                                s.surface_beta, s.surface_sparse_beta, s.surface_distribution, l0, self.surface)
             near_surface(nl.start, nl.nbr, nl.r, self.re_g, self.surface, self._near)
             lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_ls, self.re_lap, l0, ref.n0_g,
-                               self.coef, c.count, c.dist, c.nx, c.ny, self._near, self.ls_rows, self.ls_order,
-                               self.ls_wall)
+                               self.coef, c.count, c.dist, c.nx, c.ny,
+                               self._near if s.near_surface_mps_laplacian else self._none,
+                               self.surface if s.surface_linear_fit else self._none, self.ls_rows,
+                               self.ls_order, self.ls_wall)
         else:
             self.surface = self.n < s.surface_beta * ref.n0_n
         if s.surface_min_neighbours > 0:
@@ -528,7 +534,12 @@ class MPS:
         lsmps.pressure_rhs(div, self.n, ref.n0_n, dt, s.density_relaxation, self.surface, self._relaxed,
                            alpha if s.incremental_compressibility else 0.0, self.p, self.gravity, self.ls_wall,
                            ps.rhs)
-        it, res = ps.solve(self.p, s.pressure_rtol, s.max_iterations)
+        # p < 0 is clipped on particles next to the free surface only (docs/reservoir.md, Consistent
+        # scheme): there it is tension that a free surface cannot hold, and left in it drives a tensile
+        # instability (dam break, a/40: -2.2e4 Pa and a divergence growing 380 -> 1,100 /s in three
+        # steps on the particles under a front); interior pressures are not clipped
+        it, res = ps.solve(self.p, s.pressure_rtol, s.max_iterations,
+                           self._near if s.clip_near_surface else self._none)
         if res > 10 * s.pressure_rtol:
             raise SolverError(f"pressure solve did not converge (residual {res:.2e}) at t = {self.time:.4f} s")
         return it
