@@ -35,6 +35,7 @@ import numpy as np
 
 from dfpipe.dispatch import jit
 from dfpipe.reservoir.kernel import weight
+from dfpipe.reservoir.linear import AMG_AVAILABLE, AMG_MIN_UNKNOWNS, INDEX, AMGHierarchy, _vcycle
 from dfpipe.reservoir.walls import WS_GX, WS_GY, WS_ZL, behind_earlier_wall, virtual_particle
 
 NB = 5  # monomials of the second-order fit in 2-D
@@ -535,6 +536,61 @@ def bicgstab(indptr, indices, data, b, x, rtol, maxiter, work):
 
 
 @jit
+def bicgstab_amg(indptr, indices, data, b, x, rtol, maxiter, work, meta, a_ptr, a_idx, a_dat, p_ptr, p_idx, p_dat,
+                 dinv, cinv, vx, vb):
+    """BiCGSTAB right-preconditioned by one AMG V-cycle (linear._vcycle: Gauss-Seidel smoothing with
+    the current matrix on the finest level, the kept Ruge-Stuben levels below); ``work`` (9, n).
+    Returns (iterations, relative residual)."""
+    n = b.shape[0]
+    r, rh, p, v, y, s, z, t = work[0], work[1], work[2], work[3], work[4], work[5], work[6], work[7]
+    for i in range(n):
+        dinv[i] = 1.0 / data[indptr[i]]
+    bnorm = np.sqrt(_dot(b, b))
+    if bnorm == 0.0:
+        for i in range(n):
+            x[i] = 0.0
+        return 0, 0.0
+    _spmv(indptr, indices, data, x, v)
+    for i in range(n):
+        r[i] = b[i] - v[i]
+        rh[i] = r[i]
+        p[i] = 0.0
+        v[i] = 0.0
+    res = np.sqrt(_dot(r, r)) / bnorm
+    rho_old = alpha = omega = 1.0
+    it = 0
+    while res > rtol and it < maxiter:
+        rho_new = _dot(rh, r)
+        if rho_new == 0.0 or omega == 0.0:
+            break
+        beta = (rho_new / rho_old) * (alpha / omega)
+        for i in range(n):
+            p[i] = r[i] + beta * (p[i] - omega * v[i])
+        _vcycle(meta, indptr, indices, data, a_ptr, a_idx, a_dat, p_ptr, p_idx, p_dat, dinv, cinv, vx, vb, p, y)
+        _spmv(indptr, indices, data, y, v)
+        alpha = rho_new / _dot(rh, v)
+        for i in range(n):
+            s[i] = r[i] - alpha * v[i]
+        it += 1
+        snorm = np.sqrt(_dot(s, s)) / bnorm
+        if snorm <= rtol:
+            for i in range(n):
+                x[i] += alpha * y[i]
+            res = snorm
+            break
+        _vcycle(meta, indptr, indices, data, a_ptr, a_idx, a_dat, p_ptr, p_idx, p_dat, dinv, cinv, vx, vb, s, z)
+        _spmv(indptr, indices, data, z, t)
+        tt = _dot(t, t)
+        omega = _dot(t, s) / tt if tt > 0.0 else 0.0
+        for i in range(n):
+            x[i] += alpha * y[i] + omega * z[i]
+            r[i] = s[i] - omega * t[i]
+        rho_old = rho_new
+        res = np.sqrt(_dot(r, r)) / bnorm
+    return it, res
+
+
+@jit
 def _start_and_store(x, surface, p, store, clip):
     for i in range(x.shape[0]):
         if store:
@@ -551,9 +607,14 @@ class PressureSolver:
     """The consistent scheme's pressure system, with CSR and work arrays kept (with spare room)
     across steps."""
 
-    def __init__(self):
-        self.indptr = np.zeros(1, np.int64)
-        self.indices = np.zeros(0, np.int64)
+    def __init__(self, use_amg: bool = True, min_unknowns: int = AMG_MIN_UNKNOWNS, rebuild_every: int = 20):
+        self.use_amg = bool(use_amg) and AMG_AVAILABLE
+        self.min_unknowns, self.rebuild_every = int(min_unknowns), int(rebuild_every)
+        self.hierarchy = None
+        self.since_build = 0
+        self.builds = 0
+        self.indptr = np.zeros(1, INDEX)  # the standard solver's unsigned CSR index type (one V-cycle build)
+        self.indices = np.zeros(0, INDEX)
         self.data = np.zeros(0)
         self.work = np.zeros((11, 0))  # 9 BiCGSTAB vectors, b, x
         self.surface = np.zeros(0, bool)
@@ -569,6 +630,8 @@ class PressureSolver:
             self.work = np.empty((11, int(n * 1.25) + 16))
         _row_pointers(nl.start, nl.nbr, w, surface, self.indptr)
         self.nnz = int(self.indptr[n])
+        if self.nnz >= np.iinfo(INDEX).max:
+            raise ValueError(f"pressure matrix with {self.nnz} entries exceeds the {INDEX.__name__} CSR index")
         self.indices = _grown(self.indices, self.nnz)
         self.data = _grown(self.data, self.nnz)
         _fill(nl.start, nl.nbr, nl.rx, nl.ry, w, l0, n0_g, lap_coef, rows, order, surface, rho, diag_extra,
@@ -590,8 +653,32 @@ class PressureSolver:
         n = self.n
         x = self.work[10, :n]
         _start_and_store(x, self.surface, p, False, clip)
-        it, res = bicgstab(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, maxiter,
-                           self.work[:9, :n])
+        it, res = 0, np.inf
+        if self.use_amg and n >= self.min_unknowns:
+            # AMG V-cycle preconditioner (the standard scheme's Ruge-Stuben hierarchy code, built on this
+            # non-symmetric matrix); kept for rebuild_every solves or until a solve needs 3x the
+            # iterations of the first one after the build
+            h = self.hierarchy
+            if h is None or h.size != n or self.since_build >= self.rebuild_every:
+                h = self.hierarchy = AMGHierarchy(self.matrix())
+                self.builds += 1
+                self.since_build = 0
+                self.first = None
+            it, res = bicgstab_amg(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, min(maxiter, 200),
+                                   self.work[:9, :n], h.meta, h.a_ptr, h.a_idx, h.a_dat, h.p_ptr, h.p_idx, h.p_dat,
+                                   h.dinv, h.cinv, h.vx, h.vb)
+            self.since_build += 1
+            if self.first is None:
+                self.first = it
+            elif it > 3 * self.first + 2:
+                self.since_build = self.rebuild_every
+            if not np.isfinite(res) or res > rtol:
+                self.since_build = self.rebuild_every
+                _start_and_store(x, self.surface, p, False, clip)
+        if not np.isfinite(res) or res > rtol:
+            k, res = bicgstab(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, maxiter,
+                              self.work[:9, :n])
+            it += k
         if not np.isfinite(res) or res > rtol:  # a breakdown: once more from zero
             x[:] = 0.0
             k, res = bicgstab(self.indptr, self.indices, self.data, self.work[9, :n], x, rtol, maxiter,

@@ -136,6 +136,7 @@ class Settings:
     consistent_repulsion: bool = True  # lsmps.repulsion on top of the consistent gradient
     near_surface_mps_laplacian: bool = False  # consistent scheme: MPS Laplacian on and next to the surface
     surface_linear_fit: bool = True  # consistent scheme: first-order fit on the free surface
+    linear_fit_near_surface: bool = False  # ... and next to it
     clip_near_surface: bool = True  # consistent scheme: p = max(p, 0) on and next to the free surface only
     repulsion_range: float = 0.9  # in l0: pairs closer than this feel lsmps.repulsion
 
@@ -428,12 +429,6 @@ class MPS:
         if s.consistent:
             lsmps.free_surface(nl.start, nl.rx, nl.ry, self.w_n, c.sums[:, WS_HX:WS_HY + 1], self.n, ref.n0_n,
                                s.surface_beta, s.surface_sparse_beta, s.surface_distribution, l0, self.surface)
-            near_surface(nl.start, nl.nbr, nl.r, self.re_g, self.surface, self._near)
-            lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_ls, self.re_lap, l0, ref.n0_g,
-                               self.coef, c.count, c.dist, c.nx, c.ny,
-                               self._near if s.near_surface_mps_laplacian else self._none,
-                               self.surface if s.surface_linear_fit else self._none, self.ls_rows,
-                               self.ls_order, self.ls_wall)
         else:
             self.surface = self.n < s.surface_beta * ref.n0_n
         if s.surface_min_neighbours > 0:
@@ -442,6 +437,13 @@ class MPS:
             self.counters.isolated_cluster_particles += isolated_clusters_to_surface(
                 nl.start, nl.nbr, self.w_lap, self.surface, self._cluster_parent, self._cluster_touches,
                 self._cluster_anchored)
+        if s.consistent:  # the least-squares fits, with the final free surface
+            near_surface(nl.start, nl.nbr, nl.r, self.re_g, self.surface, self._near)
+            lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, self.w_ls, self.re_lap, l0, ref.n0_g,
+                               self.coef, c.count, c.dist, c.nx, c.ny,
+                               self._near if s.near_surface_mps_laplacian else self._none,
+                               (self._near if s.linear_fit_near_surface else self.surface) if s.surface_linear_fit
+                               else self._none, self.ls_rows, self.ls_order, self.ls_wall)
         t3 = time.perf_counter()
         # 4. pressure
         pit = self._solve_pressure_consistent(ustar, dt) if s.consistent else self._solve_pressure(ustar, dt)
@@ -517,7 +519,7 @@ class MPS:
         s, ref, nl, c, l0 = self.s, self.ref, self.nl, self.contacts, self.s.l0
         ps = getattr(self, "consistent_solver", None)
         if ps is None:
-            ps = self.consistent_solver = lsmps.PressureSolver()
+            ps = self.consistent_solver = lsmps.PressureSolver(s.pressure_preconditioner == "amg")
         if self.surface.all():
             self.p[:] = 0.0
             return 0
