@@ -53,7 +53,6 @@ def tank_row(scheme, l0, t_end):
 
 
 def dam_row(scheme, l0):
-    acc.SCHEMES["," + scheme] = SCHEMES[scheme]
     t0 = time.perf_counter()
     try:
         r = acc.dam_break(l0, scheme="," + scheme)
@@ -99,6 +98,10 @@ def main():
         rows.append(row)
         path.write_text(json.dumps(rows, indent=1))
         print(row, flush=True)
+    for sch in a.schemes:  # warm-up: numba compilation (after any edit of the reservoir package) is not timed
+        still_tank(0.1, 0.01, **SCHEMES[sch])
+        acc.SCHEMES["," + sch] = SCHEMES[sch]
+        acc.dam_break(0.025, scheme="," + sch)
     for sch in a.schemes:
         for l0 in a.tank_l0:
             put(tank_row(sch, l0, a.tank_time))
