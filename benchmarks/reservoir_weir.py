@@ -26,6 +26,7 @@ from pathlib import Path
 import numba
 import numpy as np
 
+from dfpipe.errors import SolverError
 from dfpipe.reservoir.solver import CONSISTENT, CONSISTENT_RELAXATION, MPS, Materials, Settings
 from dfpipe.reservoir.walls import Walls
 
@@ -82,17 +83,22 @@ def main():
     rows = json.loads(path.read_text()) if path.exists() else []
     for sch in a.schemes:
         for l0 in a.l0:
-            r = weir(l0, sch)
+            t0 = time.perf_counter()
+            try:
+                r = weir(l0, sch)
+            except SolverError as e:  # recorded, as the other benchmarks do
+                r = dict(scheme=sch, l0=l0, wall_time_s=round(time.perf_counter() - t0, 2), failed=str(e))
             rows = [x for x in rows if (x["scheme"], x["l0"]) != (sch, l0)] + [r]
             path.write_text(json.dumps(rows, indent=1))
             print(r, flush=True)
     rows.sort(key=lambda r: (r["scheme"], -r["l0"]))
     for sch in SCHEMES:
         rs = [r for r in rows if r["scheme"] == sch]
+        rs = [r for r in rs if "cd" in r]
         for p, q in zip(rs, rs[1:]):
             q["order"] = float(np.log(abs(p["cd_error"] / q["cd_error"])) / np.log(p["l0"] / q["l0"]))
     path.write_text(json.dumps(rows, indent=1))
-    cols = ["scheme", "l0", "particles", "steps", "wall_time_s", "cd", "cd_error", "order", "head_range", "q_mean"]
+    cols = ["scheme", "l0", "particles", "steps", "wall_time_s", "cd", "cd_error", "order", "head_range", "q_mean", "failed"]
     fmt = lambda v: f"{v:.4g}" if isinstance(v, float) else str(v)  # noqa: E731
     md = ["# Overflow over the embankment crest against the weir law (1 thread)\n",
           f"Basin {LB} m, crest height {P} m, crest width {W} m, faces 1:1, head {H0} m at t = 0 draining; "
