@@ -102,11 +102,23 @@ def test_free_surface_by_density_and_neighbour_distribution():
     top = pos[:, 1] > pos[:, 1].max() - 0.5 * L0
     inner = (pos[:, 0] > 2.5 * L0) & (pos[:, 0] < 8.5 * L0) & (pos[:, 1] > 2.5 * L0)
     assert surface[top].all()
-    second = inner & ~top & (pos[:, 1] > pos[:, 1].max() - 1.5 * L0)
-    # the row under the surface has n = 0.985 n0 < 0.97 n0? no: 0.985 > 0.97, interior either way
-    assert not surface[second].any()
-    # a lone pair far away is free surface (n below 0.8 n0)
+    # the row under the surface (one missing neighbour pair at 2 l0) and everything below stay interior
+    assert not surface[inner & ~top].any()
     assert nd[inner & ~top].min() > 0.97 * ref.n0_n
+    # an expanded but evenly surrounded particle: n < beta n0, distribution 0 -> interior; a lattice
+    # stretched by 1.5 % has n about 0.97 n0 inside
+    big = np.c_[x.ravel(), y.ravel()] * 1.015
+    _, nl2, _, _, _, _, _, c2 = fit(big)
+    wn2 = np.empty(int(nl2.start[-1]))
+    pair_weights(nl2.r[:len(wn2)], RE * L0, wn2)
+    nd2 = np.zeros(len(big))
+    number_density(nl2.start, wn2, c2.sums, nd2)
+    s2 = np.zeros(len(big), bool)
+    lsmps.free_surface(nl2.start, nl2.rx, nl2.ry, wn2, c2.sums[:, WS_HX:WS_HY + 1], nd2, ref.n0_n, 0.97, 0.8, 0.1,
+                       L0, s2)
+    inner2 = inner
+    assert (nd2[inner2 & ~top] < 0.97 * ref.n0_n).all()  # the number-density test alone: free surface
+    assert not s2[inner2 & ~top].any()
 
 
 @pytest.mark.parametrize("shift_amp", [0.0])
