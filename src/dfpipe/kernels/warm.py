@@ -87,7 +87,42 @@ def reservoir(folder: Path, build: str) -> None:
                 run_case(block, design_of(block, eta_b=0.01), None, file=str(spath))
             finally:
                 linear.PressureSolver = made
+        _reservoir_consistent(block, spath, run_case, design_of)
         _reservoir_operators()
+
+
+def _reservoir_consistent(block, spath, run_case, design_of) -> None:
+    """The consistent scheme (numerics.pressure_scheme consistent, module lsmps), with its
+    AMG-preconditioned BiCGSTAB forced at this size, and the lsmps operators only tests call."""
+    from dfpipe.reservoir import linear, lsmps
+
+    b = {**block, "numerics": {**block["numerics"], "pressure_scheme": "consistent"}}
+    run_case(b, design_of(b, eta_b=0.01), None, file=str(spath))
+    if linear.AMG_AVAILABLE:
+        made = lsmps.PressureSolver
+        lsmps.PressureSolver = lambda use_amg=True, min_unknowns=1, rebuild_every=20: made(use_amg, 1, rebuild_every)
+        try:
+            run_case(b, design_of(b, eta_b=0.01), None, file=str(spath))
+        finally:
+            lsmps.PressureSolver = made
+    from dfpipe.reservoir.kernel import make_reference
+    from dfpipe.reservoir.neighbours import NeighbourList
+
+    l0 = 0.1
+    x, y = np.meshgrid(np.arange(6) * l0, np.arange(6) * l0)
+    pos = np.c_[x.ravel(), y.ravel()]
+    ref = make_reference(2.1, 2.1, 2.1)
+    nl = NeighbourList(2.1 * l0)
+    nl.build(pos)
+    n, w = len(pos), np.empty(int(nl.start[-1]))
+    lsmps.ls_weights(nl.r[:len(w)], 2.1 * l0, w)
+    rows, order, wall = np.zeros((n, 15)), np.zeros(n, np.int64), np.zeros((n, lsmps.WALL_COLS))
+    z, zz, flags = np.zeros(n, np.int64), np.zeros((n, 4)), np.zeros(n, bool)
+    lsmps.coefficients(nl.start, nl.nbr, nl.rx, nl.ry, nl.r, w, 2.1 * l0, l0, ref.n0_g, 1.0, z, zz, zz, zz, flags,
+                       flags, rows, order, wall)
+    phi, g, lap = pos[:, 0].copy(), np.zeros((n, 2)), np.zeros(n)
+    lsmps.gradient(phi, nl.start, nl.nbr, nl.rx, nl.ry, w, l0, ref.n0_g, 1.0, rows, order, g)
+    lsmps.laplacian(phi, nl.start, nl.nbr, nl.rx, nl.ry, w, l0, ref.n0_g, 1.0, rows, order, lap)
 
 
 def _reservoir_operators() -> None:
