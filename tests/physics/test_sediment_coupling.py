@@ -118,3 +118,19 @@ def test_bad_input():
         C.Coupler(sim, Fluid(g), 1e-3, model="C")
     with pytest.raises(InputError, match="fills"):
         Case(bed_depth=0.2).check()
+
+
+@pytest.mark.parametrize("drive", [True, False])
+def test_drive_on_particles_is_an_explicit_choice(drive):
+    """A fixed sphere in fluid at rest under g_f: the streamwise force on it is the driving pressure
+    gradient's rho_f V_p g_f when drive_on_particles, else zero (the abstract's eq. 1); buoyancy is
+    the engine's reduced gravity and the pressure-gradient force of the (zero) dynamic pressure."""
+    g = Grid(2, 10, 0.02, 0.1, 0.01)
+    fl = Fluid(g, nu=NU, rho=RF, g_f=5.0)
+    sim = Simulation([[0.005, 0.05, 0.005]], D / 2, RS, SOFT, box=periodic_box(lx=0.02, lz=0.01), dt=1e-4,
+                     gravity=(0, -G * (1 - RF / RS), 0), fixed=[True])
+    cp = C.Coupler(sim, fl, 1e-4, drive_on_particles=drive)
+    cp.compute_forces()
+    vp = math.pi * D**3 / 6
+    assert sim.fext[0, 0] == pytest.approx(RF * vp * 5.0 if drive else 0.0, abs=1e-15)
+    assert sim.gravity[1] * RS * vp == pytest.approx(-(RS - RF) * G * vp)

@@ -35,7 +35,8 @@ y-force to its two y-faces (to the interior face at a wall). Drag is explicit an
 one coupling interval: the engine receives F_d dt_c and the fluid -sum F_d dt_c, so the exchanged
 momentum sums to zero to round-off (``last_exchange``).
 
-Coupling interval: one fluid step dt_c = n_sub DEM steps (dt_dem = dt_c / n_sub <= t_c / 50);
+Coupling interval: dt_c = n_sub DEM steps = m fluid steps (m = 1 unless the fluid's explicit bound
+is smaller; then the porosity is interpolated linearly over the m sub-steps) (dt_dem = dt_c / n_sub <= t_c / 50);
 dt_c <= the fluid's CFL / diffusion bound and <= 0.2 m_p / beta (explicit drag relaxation, beta =
 |dF_d / du|), checked each step (SolverError beyond).
 
@@ -256,6 +257,7 @@ class Coupler:
         self.last_exchange_scale = 0.0
         self.clipped = 0
         self.volume_error = 0.0
+        self.fluid_substeps = 1
         eps = self.void_fraction()
         fluid.eps = eps
         fluid._lu = None
@@ -386,9 +388,24 @@ class Coupler:
         self.last_exchange = max(abs(fluid_x + part_x), abs(fluid_y + part_y)) * self.dt_c
         self.last_exchange_scale = float(np.abs(self.fd).sum()) * self.dt_c
         sim.run(self.n_sub)
+        eps_old = f.eps
         eps_new = self.void_fraction()
-        fx, fy = self.per_mass(fxv, fyv, eps_new)  # the fluid's momentum changes by exactly fxv dt
-        f.step(self.dt_c, eps_new=eps_new, fx=fx, fy=fy)
+        # fluid sub-steps when the interval exceeds its explicit bound (0.8 of it; porosity
+        # interpolated linearly in time over the interval)
+        done, m = 0.0, 0
+        while done < self.dt_c * (1 - 1e-12):
+            h = min(self.dt_c - done, 0.8 * f.stable_dt())
+            if self.dt_c - done - h < 1e-3 * self.dt_c:
+                h = self.dt_c - done
+            done += h
+            frac = min(done / self.dt_c, 1.0)
+            eps_s = eps_new if frac >= 1.0 else eps_old + frac * (eps_new - eps_old)
+            fx, fy = self.per_mass(fxv, fyv, eps_s)  # the fluid's momentum changes by exactly fxv h
+            f.step(h, eps_new=eps_s, fx=fx, fy=fy)
+            m += 1
+            if m > 1000:
+                raise SolverError("more than 1000 fluid sub-steps in one coupling interval")
+        self.fluid_substeps = m
 
     def run(self, nsteps: int, callback=None, every: int = 1) -> None:
         for k in range(int(nsteps)):

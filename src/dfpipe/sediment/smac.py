@@ -101,6 +101,7 @@ class Fluid:
     kappa: float = KAPPA
     top: str = "free_slip"  # "free_slip" | "moving" (Couette lid at u_top)
     u_top: float = 0.0
+    REFINE = 8
     u: np.ndarray = field(init=False)
     v: np.ndarray = field(init=False)
     p: np.ndarray = field(init=False)
@@ -145,29 +146,58 @@ class Fluid:
         return ex, ey
 
     # ---- Poisson -------------------------------------------------------------------------------
-    def _factorise(self, eps: np.ndarray):
+    def _matrix(self, eps: np.ndarray):
+        """The pinned Poisson matrix div(eps_f grad .) (row 0 replaced by phi_0 = 0), CSR."""
         g = self.grid
         nx, ny = g.nx, g.ny
         ex, ey = self.face_eps(eps)
-        idx = np.arange(nx * ny).reshape(nx, ny)
-        cx, cy = 1.0 / g.dx**2, 1.0 / g.dy**2
-        rows, cols, vals = [], [], []
-        # x-faces: face i between cells i-1 and i (periodic). nx == 1: no x-coupling.
+        if getattr(self, "_pattern", None) is None:
+            idx = np.arange(nx * ny).reshape(nx, ny)
+            rows, cols = [], []
+            if nx > 1:
+                im = np.roll(idx, 1, axis=0)
+                for r, c in ((idx, idx), (idx, im), (im, im), (im, idx)):
+                    rows.append(r.ravel()); cols.append(c.ravel())
+            lo, hi = idx[:, :-1], idx[:, 1:]
+            for r, c in ((hi, hi), (hi, lo), (lo, lo), (lo, hi)):
+                rows.append(r.ravel()); cols.append(c.ravel())
+            rows, cols = np.concatenate(rows), np.concatenate(cols)
+            keep = rows != 0
+            rows = np.concatenate([rows[keep], [0]])
+            cols = np.concatenate([cols[keep], [0]])
+            self._pattern = (rows, cols, keep)
+        rows, cols, keep = self._pattern
+        vals = []
         if nx > 1:
-            a = ex * cx
-            im = np.roll(idx, 1, axis=0)
-            for r, c, s in ((idx, idx, -a), (idx, im, a), (im, im, -a), (im, idx, a)):
-                rows.append(r.ravel()); cols.append(c.ravel()); vals.append(s.ravel())
-        b = ey[:, 1:-1] * cy
-        lo, hi = idx[:, :-1], idx[:, 1:]
-        for r, c, s in ((hi, hi, -b), (hi, lo, b), (lo, lo, -b), (lo, hi, b)):
-            rows.append(r.ravel()); cols.append(c.ravel()); vals.append(s.ravel())
-        A = sp.csr_matrix((np.concatenate(vals), (np.concatenate(rows), np.concatenate(cols))), shape=(nx * ny,) * 2)
-        A = A.tolil()
-        A[0, :] = 0.0
-        A[0, 0] = 1.0  # pin phi in cell 0 (the Neumann problem is singular; compatibility checked)
+            a = (ex / g.dx**2).ravel()
+            vals += [-a, a, -a, a]
+        b = (ey[:, 1:-1] / g.dy**2).ravel()
+        vals += [-b, b, -b, b]
+        vals = np.concatenate([np.concatenate(vals)[keep], [1.0]])
+        A = sp.csr_matrix((vals, (rows, cols)), shape=(nx * ny,) * 2)
+        return A, ex, ey
+
+    def _factorise(self, eps: np.ndarray):
+        A, ex, ey = self._matrix(eps)
         self._lu = spla.splu(A.tocsc())
+        self._A = A
         self._ex, self._ey = ex, ey
+
+    def _solve(self, b):
+        """phi with A(eps_new) phi = b: defect correction preconditioned by the last factorisation,
+        refactorised when it needs more than REFINE iterations (or when first called)."""
+        x = self._lu.solve(b)
+        scale = max(float(np.abs(b).max()), 1e-300)
+        for _ in range(self.REFINE):
+            r = b - self._A @ x
+            if float(np.abs(r).max()) <= 1e-13 * scale:
+                return x
+            x = x + self._lu.solve(r)
+        self._factorise_from(self._A_eps)
+        return self._lu.solve(b)
+
+    def _factorise_from(self, eps):
+        self._factorise(eps)
 
     def _divergence(self, ex, ey, u, v):
         g = self.grid
@@ -199,9 +229,10 @@ class Fluid:
     # ---- time step ------------------------------------------------------------------------------
     def stable_dt(self) -> float:
         g = self.grid
-        umax = max(float(np.abs(self.u).max()), float(np.abs(self.v).max()), 1e-30)
+        umax = max(float(np.abs(self.u).max()), 1e-30)
+        vmax = float(np.abs(self.v).max())
         nue = self.nu + float(self.nu_t.max())
-        dcfl = 1.0 / (umax / g.dx + umax / g.dy)
+        dcfl = 1.0 / (umax / g.dx + vmax / g.dy)
         ddif = 0.5 / (nue * (1.0 / g.dx**2 + 1.0 / g.dy**2))
         return min(dcfl, ddif)
 
@@ -283,9 +314,15 @@ class Fluid:
             eps_new = eps_old
         else:
             self.check_eps(eps_new)
-        if self._lu is None or (eps_new is not self._lu_eps and not np.array_equal(eps_new, self._lu_eps)):
+        if self._lu is None:
             self._factorise(eps_new)
             self._lu_eps = eps_new.copy()
+        elif eps_new is not self._lu_eps and not np.array_equal(eps_new, self._lu_eps):
+            # new matrix; the old factorisation preconditions it (see _solve)
+            self._A, self._ex, self._ey = self._matrix(eps_new)
+            self._A_eps = eps_new
+            self._lu_eps = eps_new.copy()
+        self._A_eps = eps_new
         du, dv = self.rhs_momentum(fx, fy)
         us = self.u + dt * du
         vs = self.v + dt * dv
@@ -297,7 +334,7 @@ class Fluid:
         rhs = rhs - rhs.mean()  # compatibility (zero to round-off when particle volume is conserved)
         b = rhs.ravel().copy()
         b[0] = 0.0
-        phi = self._lu.solve(b).reshape(g.nx, g.ny)
+        phi = self._solve(b).reshape(g.nx, g.ny)
         if g.nx > 1:
             us = us - dt * (phi - np.roll(phi, 1, axis=0)) / g.dx
         vs[:, 1:-1] -= dt * (phi[:, 1:] - phi[:, :-1]) / g.dy
@@ -316,13 +353,14 @@ class Fluid:
 
 
 def steady_mixing_length_profile(y: np.ndarray, g_f: float, nu: float, y_bed: float, h: float,
-                                 kappa: float = KAPPA) -> np.ndarray:
+                                 kappa: float = KAPPA, z0: float = 0.0) -> np.ndarray:
     """Steady 1-D mean velocity above a bed top y_bed (u = 0 below) for linear stress
     tau/rho = g_f (H - y) with nu_e = nu + l^2 |du/dy|, l = kappa (y - y_bed) sqrt(1 - y/H)
-    (the mixing-length closure above an impermeable bed): du/dy solves l^2 s^2 + nu s = g_f (H - y).
+    (the mixing-length closure above an impermeable bed; z0 > 0 shifts l by z0, a rough wall):
+    du/dy solves l^2 s^2 + nu s = g_f (H - y).
     Used to start the coupled runs near their mean state (a 4-s spin-up saved)."""
     yy = np.linspace(y_bed, h, 4001)
-    l = kappa * (yy - y_bed) * np.sqrt(np.clip(1.0 - yy / h, 0.0, 1.0))
+    l = kappa * (yy - y_bed + z0) * np.sqrt(np.clip(1.0 - yy / h, 0.0, 1.0))
     q = g_f * (h - yy)
     s = np.where(l > 0, (-nu + np.sqrt(nu * nu + 4 * l * l * q)) / (2 * np.maximum(l * l, 1e-300)), q / nu)
     uu = np.concatenate([[0.0], np.cumsum(0.5 * (s[1:] + s[:-1]) * np.diff(yy))])

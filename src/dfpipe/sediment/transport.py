@@ -31,15 +31,16 @@ class Case:
     g: float = 9.81
     g_f: float = 4.0  # m/s^2
     bed_depth: float = 0.01  # nominal settled bed thickness (m) at solid fraction 0.6
-    nx: int = 32
+    nx: int = 16
     ny: int = 40
-    kn: float = 200.0  # N/m (soft: t_c = 0.51 ms; overlaps ~3-5 % d at 0.3 m/s impacts)
+    kn: float = 2000.0  # N/m: t_c = 0.16 ms; a 3 m/s head-on impact overlaps 15 % of the radius
+    dem_dt_fraction: float = 1.0 / 25.0  # engine step <= t_c / 25
     e: float = 0.5
     mu: float = 0.5
     dt_c: float = 1.0e-4  # coupling interval = fluid step (s)
     closure: str = "mixing_length"
     dispersion: bool = True
-    drive_on_particles: bool = True
+    drive_on_particles: bool = False  # the abstract's eq. (1): g_f drives the fluid only
     model: str = "A"
     seed: int = 1
 
@@ -92,7 +93,7 @@ def build(case: Case, positions: np.ndarray):
     box = periodic_box(lx=case.length, lz=case.width)
     walls = [plane((0, 0, 0), (0, 1, 0)), plane((0, case.height, 0), (0, -1, 0))]
     probe = Simulation(positions, 0.5 * case.d, case.rho_s, law, box=box, walls=walls,
-                       gravity=(0.0, -case.g * (1 - case.rho_f / case.rho_s), 0.0))
+                       gravity=(0.0, -case.g * (1 - case.rho_f / case.rho_s), 0.0), dt_fraction=case.dem_dt_fraction)
     n_sub = max(1, int(math.ceil(case.dt_c / probe.dt - 1e-9)))
     sim = Simulation(positions, 0.5 * case.d, case.rho_s, law, box=box, walls=walls,
                      gravity=(0.0, -case.g * (1 - case.rho_f / case.rho_s), 0.0), dt=case.dt_c / n_sub)
@@ -103,9 +104,9 @@ def build(case: Case, positions: np.ndarray):
     return cp
 
 
-def bed_top(cp: Coupler) -> float:
+def bed_top(cp: Coupler, eps_mean=None) -> float:
     """Height where the x-averaged solid fraction falls below half its bed value (m)."""
-    phi = 1.0 - cp.fluid.eps.mean(axis=0)
+    phi = 1.0 - (cp.fluid.eps.mean(axis=0) if eps_mean is None else np.asarray(eps_mean))
     y = cp.fluid.grid.yc
     ref = np.median(phi[: max(2, int(np.argmax(phi < 0.05)))]) if np.any(phi < 0.05) else phi.max()
     above = np.nonzero(phi < 0.5 * ref)[0]
@@ -135,27 +136,33 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
     yb0 = bed_top(cp)
     # start the fluid from the steady mixing-length profile over the initial bed (saves the spin-up)
     if case.closure == "mixing_length" and case.g_f > 0:
-        f.u[:] = steady_mixing_length_profile(g.yc, case.g_f, case.nu, yb0, case.height)[None, :]
+        f.u[:] = steady_mixing_length_profile(g.yc, case.g_f, case.nu, yb0, case.height, z0=case.d / 30)[None, :]
     nsteps = int(round(t_end / case.dt_c))
     navg0 = nsteps - int(round(t_avg / case.dt_c))
     edges = np.linspace(0.0, case.height, 2 * case.ny + 1)
-    acc = {"u": np.zeros(g.ny), "c": np.zeros(len(edges) - 1), "n": 0, "q": 0.0, "qb": 0.0, "vp_up": 0.0}
+    acc = {"u": np.zeros(g.ny), "c": np.zeros(len(edges) - 1), "n": 0, "q": 0.0, "qy": np.zeros(len(edges) - 1),
+           "eps": np.zeros(g.ny)}
     area = case.length * case.width
     vp = math.pi * case.d**3 / 6
     hist = []
     t0 = time.perf_counter()
     exch = 0.0
     cont = 0.0
+    fsub = 0
     for k in range(nsteps):
         cp.step()
         exch = max(exch, cp.last_exchange / max(cp.last_exchange_scale, 1e-300))
         cont = max(cont, f.last_continuity)
+        fsub += cp.fluid_substeps
         if k >= navg0 and (k - navg0) % sample_every == 0:
             sim = cp.sim
             acc["u"] += f.mean_profile()
             acc["c"] += slab_concentration(sim.x[:, 1], sim.rad, edges, area)
             free = ~sim.fixed
-            acc["q"] += float(np.sum(sim.v[free, 0])) * vp / case.length  # total solid flux per width (m^2/s)
+            acc["q"] += float(np.sum(sim.v[free, 0])) * vp / (case.length * case.width)  # solid flux per width (m^2/s)
+            kk = np.clip(np.searchsorted(edges, sim.x[free, 1]) - 1, 0, len(edges) - 2)
+            acc["qy"] += np.bincount(kk, weights=sim.v[free, 0] * vp, minlength=len(edges) - 1) / (case.length * case.width)
+            acc["eps"] += f.eps.mean(axis=0)
             acc["n"] += 1
         if (k + 1) % max(1, nsteps // 20) == 0:
             sim = cp.sim
@@ -171,11 +178,15 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
     c = acc["c"] / n
     # bed shear stress from the momentum balance of the fluid + particles above the bed top:
     # tau_b = rho_f g_f (H - y_b) [+ the drive on the suspended particles, included in rho_f g_f]
-    yb = bed_top(cp)
-    tau_b = case.rho_f * case.g_f * (case.height - yb)
+    epsm = acc["eps"] / n
+    yb = bed_top(cp, epsm)
+    above = g.yc >= yb
+    # the fluid's drive above the bed top, plus the particles' share when they feel it
+    tau_b = case.rho_f * case.g_f * g.dy * float(np.sum(epsm[above] if not case.drive_on_particles else 1.0 + 0 * epsm[above]))
     return {"y_u": g.yc.tolist(), "u": u.tolist(), "y_c": (0.5 * (edges[1:] + edges[:-1])).tolist(), "c": c.tolist(),
             "bed_top_initial": yb0, "bed_top": yb, "tau_b": tau_b, "q_s": acc["q"] / n,
-            "wall_s": wall, "steps": nsteps, "particles": cp.sim.n, "dem_steps": nsteps * cp.n_sub,
+            "q_y": (acc["qy"] / n).tolist(), "eps_mean": epsm.tolist(),
+            "wall_s": wall, "steps": nsteps, "fluid_steps": fsub, "particles": cp.sim.n, "dem_steps": nsteps * cp.n_sub,
             "dem_dt": cp.sim.dt, "n_sub": cp.n_sub, "particle_steps_per_s": cp.sim.n * nsteps * cp.n_sub / wall,
             "cost_per_simulated_s": wall / t_end, "exchange_closure": exch, "continuity_max": cont,
             "max_overlap": cp.sim.max_overlap, "history": hist}
