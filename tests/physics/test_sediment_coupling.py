@@ -85,9 +85,14 @@ def test_fluidised_array_richardson_zaki(s, tol):
     assert sim.fext[:, 0].mean() == pytest.approx(w_sub, rel=0.015)
 
 
-def test_fixed_bed_ergun():
+@pytest.fixture(scope="module")
+def small_bed():
     case = Case(length=0.01, width=0.01, bed_depth=0.012, kn=100.0)
-    pos = make_bed(case, settle_time=0.2)
+    return case, make_bed(case, settle_time=0.2)
+
+
+def test_fixed_bed_ergun(small_bed):
+    case, pos = small_bed
     H = 0.012
     pos = pos[pos[:, 1] + 0.001 <= H + 0.0003]
     g = Grid(4, 12, 0.01, H, 0.01)
@@ -134,3 +139,20 @@ def test_drive_on_particles_is_an_explicit_choice(drive):
     vp = math.pi * D**3 / 6
     assert sim.fext[0, 0] == pytest.approx(RF * vp * 5.0 if drive else 0.0, abs=1e-15)
     assert sim.gravity[1] * RS * vp == pytest.approx(-(RS - RF) * G * vp)
+
+
+def test_no_drive_nothing_moves(small_bed):
+    """g_f = 0 over a settled bed: the fluid stays at rest and the bed does not move (to the
+    engine's residual settling)."""
+    from dfpipe.sediment.transport import build
+    case, pos = small_bed
+    case = Case(length=0.01, width=0.01, bed_depth=0.012, kn=100.0, g_f=0.0, nx=4, ny=40, dt_c=1e-4)
+    cp = build(case, pos)
+    for _ in range(50):
+        cp.step()
+    # the bed settled under full gravity relaxes elastically under the buoyant one (pore flow
+    # ~1 mm/s inside it); above it the fluid stays at rest and nothing is transported
+    above = cp.fluid.grid.yc > 0.03  # 1.8 cm above the bed top: measured 1.3e-7 m/s
+    assert np.abs(cp.fluid.u[:, above]).max() < 1e-6
+    assert abs(cp.sim.v[:, 0].mean()) < 2e-3  # measured 4e-4 m/s (relaxation, no drive)
+    assert np.abs(cp.sim.v).max() < 1e-2
