@@ -31,8 +31,8 @@ KAPPA = 0.41
 
 def case_for(gf_cgs: float, tag: str = "") -> Case:
     L = float(os.environ.get("SED_L", "0.04"))
-    drive = tag == "drive"
-    return Case(length=L, g_f=gf_cgs / 100.0, drive_on_particles=drive)
+    # tags: "" the main series; "drive": g_f also on the particles; "nodisp": no stochastic dispersion
+    return Case(length=L, g_f=gf_cgs / 100.0, drive_on_particles=tag == "drive", dispersion=tag != "nodisp")
 
 
 def run(gf_cgs: float, tag: str = ""):

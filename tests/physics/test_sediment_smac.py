@@ -14,7 +14,7 @@ from dfpipe.sediment.smac import Fluid, Grid
 def _poiseuille_error(ny):
     g = Grid(4, ny, 1.0, 1.0, 1.0)
     f = Fluid(g, nu=1.0, rho=1.0, g_f=1.0)
-    t_end = 8.0  # slowest mode decays as exp(-(pi/2)^2 t): 3e-9 left
+    t_end = 6.0  # slowest mode decays as exp(-(pi/2)^2 t): 4e-7 left
     n = int(math.ceil(t_end / (0.45 / (1 / g.dx**2 + 1 / g.dy**2))))
     for _ in range(n):
         f.step(t_end / n)

@@ -9,8 +9,8 @@ Void fraction. The fluid cells span the full periodic depth L_z, so the solid vo
 (the area of the disc of radius rho cut at y0, y1, integrated along x). The y-part is closed form;
 the x-integral uses 6-point Gauss-Legendre on each cell's x-interval. Summed over a column of cells
 the y-part telescopes to pi rho^2, a polynomial that Gauss-Legendre integrates exactly, so the
-particle volume is conserved to round-off whatever the per-cell quadrature error (measured below
-1e-4 of V_p per cell). The bottom cell's y0 and the top cell's y1 are taken as -inf, +inf, so a
+particle volume is conserved to round-off whatever the per-cell quadrature error (exact for a cell
+cut by x-planes only; at most 6.5e-4 of V_p in 30 random corner cuts against adaptive quadrature). The bottom cell's y0 and the top cell's y1 are taken as -inf, +inf, so a
 sphere pressed slightly into a wall keeps its whole volume. eps = 1 - V_solid / V_cell.
 
 Drag: Di Felice (1994), superficial-slip particle Reynolds number Re = d eps |u - v| / nu,
