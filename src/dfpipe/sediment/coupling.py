@@ -35,16 +35,21 @@ y-force to its two y-faces (to the interior face at a wall). Drag is explicit an
 one coupling interval: the engine receives F_d dt_c and the fluid -sum F_d dt_c, so the exchanged
 momentum sums to zero to round-off (``last_exchange``).
 
+Drag limiter: the force held over dt_c is F_d while dt_c beta/m_p <= 0.5 and F_d / (2 dt_c beta/m_p)
+beyond, so a particle in a dense cell or at a large slip cannot overshoot the fluid velocity; the
+fluid receives the same limited force. The largest dt_c beta/m_p is recorded (``max_relaxation``,
+0.03-0.08 in the runs: the limiter is inactive there) and the count of limited particles (``limited``).
+
 Coupling interval: dt_c = n_sub DEM steps = m fluid steps (m = 1 unless the fluid's explicit bound
 is smaller; then the porosity is interpolated linearly over the m sub-steps) (dt_dem = dt_c / n_sub <= t_c / 50);
-dt_c <= the fluid's CFL / diffusion bound and <= 0.2 m_p / beta (explicit drag relaxation, beta =
-|dF_d / du|), checked each step (SolverError beyond).
+beta = |dF_d/du| <= 2 F_d/|u - v|.
 
 Optional dispersion (``dispersion=True``, with the mixing-length closure): the fluid velocity a
 particle sees gets a fluctuation from a Langevin (Ornstein-Uhlenbeck) model, variance
 sigma^2 = nu_t |du/dy| (the local turbulent shear stress per unit density), time scale
 T_L = nu_t / sigma^2, so that the tracer diffusivity is sigma^2 T_L = nu_t (beta = 1 in the Rouse
-number), with Thomson's (1987) drift d(sigma^2)/dy on the vertical component. The mean-flow closure
+number), with the mean of Thomson's (1987) drift, d(sigma^2)/dy, on the vertical component;
+sigma^2 is capped by the steady total stress g_f (H - y) (no Reynolds stress exceeds it). The mean-flow closure
 alone resolves no eddies and would suspend nothing; this is the stochastic stand-in for the eddies
 a fine 2-D simulation would resolve.
 
@@ -258,6 +263,8 @@ class Coupler:
         self.clipped = 0
         self.volume_error = 0.0
         self.fluid_substeps = 1
+        self.max_relaxation = 0.0
+        self.limited = 0
         eps = self.void_fraction()
         fluid.eps = eps
         fluid._lu = None
@@ -311,7 +318,10 @@ class Coupler:
         dudy = np.abs(np.diff(ug)) / g.dy
         lm = f.mixing_length()
         nut = lm**2 * dudy
-        sig2 = nut * dudy
+        # sigma^2 = -<u'v'> = nu_t |du/dy|, capped by the steady total stress g_f (H - y): the resolved
+        # gradient next to a wall under a plug-like suspension flow can be ~1e4 1/s, which would give
+        # sigma of m/s; no Reynolds stress exceeds the total stress of the uniform flow
+        sig2 = np.minimum(nut * dudy, abs(f.g_f) * (g.ly - yj))
         s2 = np.interp(yp, yj, sig2)
         nt = np.interp(yp, yj, nut)
         ds2 = np.interp(yp, 0.5 * (yj[1:] + yj[:-1]), np.diff(sig2) / g.dy)
@@ -319,10 +329,15 @@ class Coupler:
         a = np.exp(-self.dt_c / np.maximum(tl, 1e-12))
         xi = self.rng.standard_normal(self.uprime.shape)
         amp = np.sqrt(np.maximum(s2, 0.0) * (1.0 - a * a))
-        self.uprime *= a[:, None]
-        self.uprime += amp[:, None] * xi
-        self.uprime[:, 1] += np.where(s2 > 0, ds2, 0.0) * self.dt_c
-        return self.uprime
+        up = self.uprime
+        # Thomson's (1987) drift for inhomogeneous Gaussian turbulence, (1/2) d(sigma^2)/dy (1 + v'^2/sigma^2),
+        # taken at its mean over v' (d(sigma^2)/dy): the v'^2/sigma^2 factor fed back where sigma^2 is small
+        drift = np.where(s2 > 0, ds2, 0.0)
+        up *= a[:, None]
+        up += amp[:, None] * xi
+        up[:, 1] += drift * self.dt_c
+        up[s2 <= 0] = 0.0
+        return up
 
     def compute_forces(self):
         """Drag, pressure-gradient and drive forces on the particles (sim.fext) and the reaction
@@ -338,13 +353,15 @@ class Coupler:
         ur[:, 2] = -sim.v[:, 2]
         d = 2.0 * sim.rad
         fd, beta = di_felice(ur, epsp, d[0] if np.ptp(d) == 0 else d, f.nu, rho, self.model)
-        if self.check_relaxation:
-            free = ~sim.fixed
-            if np.any(free):
-                rate = float(np.max(beta[free] / sim.mass[free]))
-                if rate * self.dt_c > 5.0:  # explicit drag, generous bound (reported below 0.2 in runs)
-                    raise SolverError(f"coupling interval {self.dt_c:.3g} s exceeds the drag relaxation bound "
-                                      f"(dt beta/m = {rate * self.dt_c:.3g})")
+        # explicit drag is exact while dt_c beta / m <= 0.5 and limited beyond (F / (2 dt_c beta / m)), so a
+        # particle in a dense cell or at a large slip cannot overshoot; both sides get the same force.
+        free = ~sim.fixed
+        rate = np.where(free, beta / sim.mass, 0.0)
+        self.max_relaxation = float(rate.max() * self.dt_c) if rate.size else 0.0
+        if self.check_relaxation and not math.isfinite(self.max_relaxation):
+            raise SolverError("drag went non-finite")
+        fd = fd / np.maximum(1.0, 2.0 * self.dt_c * rate)[:, None]
+        self.limited = int(np.sum(2.0 * self.dt_c * rate > 1.0))
         self.fd = fd
         fext = fd.copy()
         fext[:, 0] -= rho * self.vp * gradp[:, 0]

@@ -105,12 +105,16 @@ def build(case: Case, positions: np.ndarray):
 
 
 def bed_top(cp: Coupler, eps_mean=None) -> float:
-    """Height where the x-averaged solid fraction falls below half its bed value (m)."""
+    """Height where the x-averaged solid fraction first falls below half the packed bed's value
+    (phi_bed = the largest phi in the lowest quarter). 0 when no packed bed is left (phi_bed < 0.3:
+    the whole bed is in motion)."""
     phi = 1.0 - (cp.fluid.eps.mean(axis=0) if eps_mean is None else np.asarray(eps_mean))
     y = cp.fluid.grid.yc
-    ref = np.median(phi[: max(2, int(np.argmax(phi < 0.05)))]) if np.any(phi < 0.05) else phi.max()
+    ref = float(phi[: max(2, len(phi) // 4)].max())
+    if ref < 0.3:
+        return 0.0
     above = np.nonzero(phi < 0.5 * ref)[0]
-    return float(y[above[0]]) if above.size else float(y[-1])
+    return float(y[above[0]] - 0.5 * (y[1] - y[0])) if above.size else float(y[-1])
 
 
 def slab_concentration(y, rad, edges, area):
@@ -149,11 +153,15 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
     exch = 0.0
     cont = 0.0
     fsub = 0
+    relax = 0.0
+    limited = 0
     for k in range(nsteps):
         cp.step()
         exch = max(exch, cp.last_exchange / max(cp.last_exchange_scale, 1e-300))
         cont = max(cont, f.last_continuity)
         fsub += cp.fluid_substeps
+        relax = max(relax, cp.max_relaxation)
+        limited += cp.limited
         if k >= navg0 and (k - navg0) % sample_every == 0:
             sim = cp.sim
             acc["u"] += f.mean_profile()
@@ -182,11 +190,13 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
     yb = bed_top(cp, epsm)
     above = g.yc >= yb
     # the fluid's drive above the bed top, plus the particles' share when they feel it
-    tau_b = case.rho_f * case.g_f * g.dy * float(np.sum(epsm[above] if not case.drive_on_particles else 1.0 + 0 * epsm[above]))
+    share = epsm[above] if not case.drive_on_particles else np.ones(int(above.sum()))
+    tau_b = case.rho_f * case.g_f * g.dy * float(np.sum(share))
     return {"y_u": g.yc.tolist(), "u": u.tolist(), "y_c": (0.5 * (edges[1:] + edges[:-1])).tolist(), "c": c.tolist(),
             "bed_top_initial": yb0, "bed_top": yb, "tau_b": tau_b, "q_s": acc["q"] / n,
             "q_y": (acc["qy"] / n).tolist(), "eps_mean": epsm.tolist(),
-            "wall_s": wall, "steps": nsteps, "fluid_steps": fsub, "particles": cp.sim.n, "dem_steps": nsteps * cp.n_sub,
+            "wall_s": wall, "steps": nsteps, "fluid_steps": fsub,
+            "max_relaxation": relax, "limited_particle_steps": limited, "particles": cp.sim.n, "dem_steps": nsteps * cp.n_sub,
             "dem_dt": cp.sim.dt, "n_sub": cp.n_sub, "particle_steps_per_s": cp.sim.n * nsteps * cp.n_sub / wall,
             "cost_per_simulated_s": wall / t_end, "exchange_closure": exch, "continuity_max": cont,
             "max_overlap": cp.sim.max_overlap, "history": hist}
