@@ -156,3 +156,11 @@ def test_no_drive_nothing_moves(small_bed):
     assert np.abs(cp.fluid.u[:, above]).max() < 1e-6
     assert abs(cp.sim.v[:, 0].mean()) < 2e-3  # measured 4e-4 m/s (relaxation, no drive)
     assert np.abs(cp.sim.v).max() < 1e-2
+
+
+def test_engine_step_beyond_its_bound_is_refused(small_bed):
+    from dfpipe.sediment.transport import build
+    _, pos = small_bed
+    case = Case(length=0.01, width=0.01, bed_depth=0.012, kn=100.0, nx=4, ny=40, dem_dt_fraction=1.0)
+    with pytest.raises(InputError, match="stability bound"):
+        build(case, pos)
