@@ -65,6 +65,8 @@ def table():
         fit_fixed = rouse.fit_rouse(y, conc, H, mode="fixed")
         fit_lo = rouse.fit_rouse(y, conc, H, a=0.15 * H, mode="free")
         fit_hi = rouse.fit_rouse(y, conc, H, a=0.3 * H, mode="free")
+        z_halves = [rouse.fit_rouse(y, np.array(r[k]), H, mode="free")["Z"] if k in r else math.nan
+                    for k in ("c_early", "c_late")]
         tau = r["tau_b"]
         ustar = math.sqrt(tau / c["rho_f"])
         theta = float(bedload.shields(tau, c["rho_s"], c["rho_f"], c["g"], d))
@@ -79,7 +81,7 @@ def table():
         u = np.array(r["u"])
         row = {"run": Path(p).stem, "g_f_cgs": r["g_f_cgs"], "g_f": c["g_f"], "tag": r["tag"], "u_star": ustar,
                "shields": theta, "rouse": fit, "rouse_fixed_ca": fit_fixed, "Z_a015": fit_lo["Z"], "Z_a030": fit_hi["Z"],
-               "abstract_Z": ABSTRACT_Z.get(int(r["g_f_cgs"])), "w_s": ws, "w_s_over_kappa_u_star": ws / (KAPPA * ustar),
+               "Z_early": z_halves[0], "Z_late": z_halves[1], "abstract_Z": ABSTRACT_Z.get(int(r["g_f_cgs"])), "w_s": ws, "w_s_over_kappa_u_star": ws / (KAPPA * ustar),
                "u_max_cm_s": 100 * float(u.max()), "bed_top_cm": 100 * r["bed_top"],
                "bed_top_initial_cm": 100 * r["bed_top_initial"], "q_b": qb, "q_susp": qs, "q_star_sim": qstar_b,
                "q_star_total": qstar_t, "q_star_mpm": float(bedload.bedload_qstar(theta, "mpm")),
@@ -89,7 +91,8 @@ def table():
                "cpu_per_simulated_s": (r.get("cpu_s") or r["wall_s"]) / r["t_end"], "t_end": r["t_end"], "t_avg": r["t_avg"],
                "exchange_closure": r["exchange_closure"], "continuity_max": r["continuity_max"],
                "max_overlap": r["max_overlap"], "L": c["length"], "y_c": r["y_c"], "c": r["c"], "y_u": r["y_u"],
-               "u": r["u"]}
+               "u": r["u"], "v_rms_mean_above_a_cm_s": (100 * float(np.mean(np.array(r["v_rms"])[np.array(r["y_u"]) > 0.2 * H]))
+                                                         if "v_rms" in r else None)}
         rows.append(row)
         runs.append(row)
     write_parameter_table(runs, OUT / "sediment_parameters.csv")
@@ -99,15 +102,15 @@ def table():
              "profile (exact sphere-slab volumes, 80 slabs) over 0.2 H < y < 0.95 H, free c_a (log-space least "
              "squares, standard error from residuals); Z_fixed with c_a = c(a); Z at a = 0.15 H and 0.3 H shows "
              "the range sensitivity. u* = sqrt(tau_b / rho_f), tau_b from the drive above the time-averaged bed top.", "",
-             "| run | g_f (cm/s2) | L (cm) | t (s), avg | u_max (cm/s) | bed top (cm) start/avg | u* (cm/s) | Shields | "
-             "Z +- se (R2) | Z_fixed | Z a=0.15H / 0.3H | abstract Z | class | w_s/(kappa u*) |",
-             "|" + "---|" * 14]
+             "| run | g_f (cm/s2) | L (cm) | t (s), avg | u_max (cm/s) | resolved v_rms above a (cm/s) | bed top (cm) start/avg | u* (cm/s) | Shields | "
+             "Z +- se (R2) | Z_fixed | Z a=0.15H / 0.3H | Z 1st / 2nd half of window | abstract Z | class | w_s/(kappa u*) |",
+             "|" + "---|" * 16]
     for r in rows:
         f = r["rouse"]
         lines.append(f"| {r['run']} | {r['g_f_cgs']:.0f} | {100 * r['L']:.0f} | {r['t_end']:.2f}, {r['t_avg']:.2f} | "
-                     f"{r['u_max_cm_s']:.0f} | {r['bed_top_initial_cm']:.2f}/{r['bed_top_cm']:.2f} | {100 * r['u_star']:.1f} | "
+                     f"{r['u_max_cm_s']:.0f} | {r['v_rms_mean_above_a_cm_s'] if r['v_rms_mean_above_a_cm_s'] is None else round(r['v_rms_mean_above_a_cm_s'], 1)} | {r['bed_top_initial_cm']:.2f}/{r['bed_top_cm']:.2f} | {100 * r['u_star']:.1f} | "
                      f"{r['shields']:.2f} | {f['Z']:.3g} +- {f['Z_se']:.2g} ({f['r2']:.3f}) | "
-                     f"{r['rouse_fixed_ca']['Z']:.3g} | {r['Z_a015']:.3g} / {r['Z_a030']:.3g} | {r['abstract_Z']} | "
+                     f"{r['rouse_fixed_ca']['Z']:.3g} | {r['Z_a015']:.3g} / {r['Z_a030']:.3g} | {r['Z_early']:.3g} / {r['Z_late']:.3g} | {r['abstract_Z']} | "
                      f"{f['class']} | {r['w_s_over_kappa_u_star']:.2f} |")
     lines += ["", "## Bed load against Meyer-Peter & Mueller (1948) and Wong & Parker (2006)", "",
               "q* = q / sqrt(R g d^3); q_b = solid flux of particles with centres below a = 0.2 H, q_total all particles.", "",

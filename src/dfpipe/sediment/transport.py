@@ -165,12 +165,18 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
         if k >= navg0 and (k - navg0) % sample_every == 0:
             sim = cp.sim
             acc["u"] += f.mean_profile()
-            acc["c"] += slab_concentration(sim.x[:, 1], sim.rad, edges, area)
+            cnow = slab_concentration(sim.x[:, 1], sim.rad, edges, area)
+            acc["c"] += cnow
+            half = "c_late" if k >= (navg0 + nsteps) // 2 else "c_early"  # steadiness check
+            acc[half] = acc.get(half, 0.0) + cnow
+            acc["n_" + half] = acc.get("n_" + half, 0) + 1
             free = ~sim.fixed
             acc["q"] += float(np.sum(sim.v[free, 0])) * vp / (case.length * case.width)  # solid flux per width (m^2/s)
             kk = np.clip(np.searchsorted(edges, sim.x[free, 1]) - 1, 0, len(edges) - 2)
             acc["qy"] += np.bincount(kk, weights=sim.v[free, 0] * vp, minlength=len(edges) - 1) / (case.length * case.width)
             acc["eps"] += f.eps.mean(axis=0)
+            vc = 0.5 * (f.v[:, 1:] + f.v[:, :-1])
+            acc["v2"] = acc.get("v2", 0.0) + (vc**2).mean(axis=0)  # resolved vertical velocity variance
             acc["n"] += 1
         if (k + 1) % max(1, nsteps // 20) == 0:
             sim = cp.sim
@@ -195,6 +201,9 @@ def run_case(case: Case, t_end: float, t_avg: float, positions=None, log=None, s
     return {"y_u": g.yc.tolist(), "u": u.tolist(), "y_c": (0.5 * (edges[1:] + edges[:-1])).tolist(), "c": c.tolist(),
             "bed_top_initial": yb0, "bed_top": yb, "tau_b": tau_b, "q_s": acc["q"] / n,
             "q_y": (acc["qy"] / n).tolist(), "eps_mean": epsm.tolist(),
+            "c_early": (np.asarray(acc.get("c_early", 0.0)) / max(acc.get("n_c_early", 1), 1)).tolist(),
+            "c_late": (np.asarray(acc.get("c_late", 0.0)) / max(acc.get("n_c_late", 1), 1)).tolist(),
+            "v_rms": np.sqrt(np.asarray(acc.get("v2", np.zeros(g.ny))) / n).tolist(),
             "wall_s": wall, "steps": nsteps, "fluid_steps": fsub,
             "max_relaxation": relax, "limited_particle_steps": limited, "particles": cp.sim.n, "dem_steps": nsteps * cp.n_sub,
             "dem_dt": cp.sim.dt, "n_sub": cp.n_sub, "particle_steps_per_s": cp.sim.n * nsteps * cp.n_sub / wall,
