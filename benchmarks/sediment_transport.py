@@ -120,12 +120,12 @@ def table():
                      f"{r['q_star_mpm']:.3g} | {r['q_star_wp']:.3g} |")
     lines += ["", "## Cost (one thread, shared 2-core machine)", "",
               "| run | particles | coupling steps | fluid steps | DEM steps (dt) | wall (s) | cpu (s) | cpu per simulated s | "
-              "particle-steps/s (wall) | exchange closure | continuity max (1/s) | max overlap (of r) |",
+              "particle-steps/s (wall / cpu) | exchange closure | continuity max (1/s) | max overlap (of r) |",
               "|" + "---|" * 12]
     for r in rows:
         lines.append(f"| {r['run']} | {r['particles']} | {r['steps']} | {r['fluid_steps']} | {r['dem_steps']} "
                      f"({r['dem_dt']:.3g} s) | {r['wall_s']:.0f} | {r['cpu_s']:.0f} | {r['cpu_per_simulated_s']:.0f} | "
-                     f"{r['particle_steps_per_s']:.3g} | {r['exchange_closure']:.1e} | {r['continuity_max']:.1e} | "
+                     f"{r['particle_steps_per_s']:.3g} / {r['particles'] * r['dem_steps'] / r['cpu_s']:.3g} | {r['exchange_closure']:.1e} | {r['continuity_max']:.1e} | "
                      f"{r['max_overlap']:.3f} |")
     lines += ["", "## Profiles (time-averaged)", "", "Concentration c(y) (every 4th slab) and x-averaged u(y) (cm/s, every 4th cell).", ""]
     for r in rows:
