@@ -132,7 +132,7 @@ def table():
         yc, cc = np.array(r["y_c"]), np.array(r["c"])
         lines.append(f"- {r['run']}: c = " + ", ".join(f"{100 * a:.1f} cm: {b:.3g}" for a, b in zip(yc[1::4], cc[1::4])))
         yu, uu = np.array(r["y_u"]), np.array(r["u"])
-        lines.append(f"  u = " + ", ".join(f"{100 * a:.1f}: {100 * b:.0f}" for a, b in zip(yu[1::4], uu[1::4])))
+        lines.append("  u = " + ", ".join(f"{100 * a:.1f}: {100 * b:.0f}" for a, b in zip(yu[1::4], uu[1::4])))
     (OUT / "sediment_transport.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines[:14 + len(rows)]))
 
