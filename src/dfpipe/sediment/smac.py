@@ -20,8 +20,9 @@ One step (SMAC): predictor with the old pressure, then a pressure-increment pote
 with homogeneous Neumann walls, and u = u* - dt grad phi, p += phi. Face porosities eps_f are the
 arithmetic means of the two neighbouring cells at the new time, so the discrete continuity
 (eps^{n+1} - eps^n)/dt + div_h(eps_f u^{n+1}) = 0 holds to the solver's round-off in every cell.
-The Poisson matrix is assembled from eps_f and factorised (SuperLU) once per porosity field; a
-fluid-only run factorises once.
+The Poisson matrix is assembled from eps_f and factorised (SuperLU) once; a new porosity field is
+solved by defect correction preconditioned with the last factorisation (to 1e-13 of |b|, at most
+REFINE sweeps, else refactorised). A fluid-only run factorises once.
 
 Turbulence closure (``closure``):
   * ``"none"``: nu_e = nu (laminar). For the case's forcing a laminar steady state would reach
