@@ -45,6 +45,23 @@ def add_parser(subparsers) -> None:
     add_common(c)
     c.set_defaults(func=run, output_files=("output", "summary"), output_dirs=("plots",))
 
+    m = sub.add_parser("multifidelity",
+                       help="multi-fidelity (co-kriging over l0) capture rates with a total error budget")
+    m.add_argument("levels", help="levels CSV: one row per run (tau_B, eta_B, slope_deg, water_level, l0, "
+                   "member, outputs); replicates give each level's noise")
+    m.add_argument("--settings", default=None, help="YAML of multi-fidelity settings (docs/capture.md)")
+    m.add_argument("-o", "--output", required=True, help="multi-fidelity surfaces JSON (input of 'predict')")
+    m.add_argument("--budget", default=None, help="budget CSV (one row per output, water level, statistic)")
+    m.add_argument("--summary", default=None, help="YAML: budget, noise per level, finding check")
+    add_common(m)
+    m.set_defaults(func=run, output_files=("output", "budget", "summary"), output_dirs=())
+
+    q = sub.add_parser("predict", help="prediction with its 95 % interval at one point, one line per output")
+    q.add_argument("surfaces", help="multi-fidelity surfaces JSON from 'dfpipe surrogate multifidelity'")
+    q.add_argument("--point", required=True, help="tau_B=..,eta_B=..,slope_deg=..,water_level=..")
+    add_common(q)
+    q.set_defaults(func=run, output_files=(), output_dirs=())
+
 
 def _capture_config(paths: list[str]) -> tuple[dict, str]:
     """The validated capture block of the merged study config, and the file that gave it."""
@@ -55,6 +72,10 @@ def _capture_config(paths: list[str]) -> tuple[dict, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.action in ("multifidelity", "predict"):
+        from dfpipe.surrogate import mf_command
+
+        return mf_command.run(args)
     cfg, args.config = _capture_config(args.config)
     if args.action == "design":
         return _design(args, cfg)

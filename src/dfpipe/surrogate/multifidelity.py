@@ -38,7 +38,7 @@ DEFAULT_SETTINGS = {
 
 
 # ---------------------------------------------------------------- core: arrays in, model out
-def fit_levels(xs, ys, noise, seed=1):
+def fit_levels(xs, ys, noise, seed=1, n_start=5, hyper_opt="Cobyla"):
     """Co-kriging model of levels ``xs[0] ... xs[-1]`` (coarse to fine, inputs scaled to [0, 1]),
     observations ``ys`` and per-level noise variances ``noise`` (same unit as y squared)."""
     import logging
@@ -48,7 +48,7 @@ def fit_levels(xs, ys, noise, seed=1):
     logging.getLogger("smt").setLevel(logging.WARNING)
     dim = xs[0].shape[1]
     sm = MFK(theta0=[1.0] * dim, theta_bounds=[1e-3, 1e2], noise0=[[float(v)] for v in noise],
-             eval_noise=False, print_global=False, hyper_opt="Cobyla", n_start=5, seed=seed)
+             eval_noise=False, print_global=False, hyper_opt=hyper_opt, n_start=n_start, seed=seed)
     for lvl, (x, y) in enumerate(zip(xs[:-1], ys[:-1])):
         sm.set_training_values(np.asarray(x, float), np.asarray(y, float).reshape(-1, 1), name=lvl)
     sm.set_training_values(np.asarray(xs[-1], float), np.asarray(ys[-1], float).reshape(-1, 1))
