@@ -254,3 +254,18 @@ def test_surfaces_without_covariance_are_named(study, capsys):
     err = capsys.readouterr().err
     assert f"{tmp / 'surfaces.json'}: responses.overflow_volume_debris.models." in err and "covariance" in err
     assert not (tmp / "capture.nc").exists()
+
+
+def test_capture_summary_carries_the_multifidelity_budget(study, tmp_path):
+    tmp, cfg, cases = study
+    main(["surrogate", "fit", *cases, "--config", cfg, "-o", str(tmp / "surfaces.json")])
+    budget = pd.DataFrame([{"output": "capture_rate", "water_level": 0.11, "statistic": "mean", "estimate": 0.7,
+                            "surrogate_sd": 0.01, "montecarlo_sd": 0.001, "bias": 0.02, "total_half_width": 0.04}])
+    budget.to_csv(tmp / "budget.csv", index=False)
+    args = ["surrogate", "capture", str(tmp / "surfaces.json"), "--config", cfg, "-o", str(tmp / "c.nc"),
+            "--summary", str(tmp / "c.yaml"), "--multifidelity"]
+    assert main([*args, str(tmp / "budget.csv")]) == 0
+    rows = yaml.safe_load((tmp / "c.yaml").read_text())["multifidelity_budget"]
+    assert rows[0]["total_half_width"] == 0.04 and rows[0]["bias"] == 0.02
+    budget.drop(columns="bias").to_csv(tmp / "bad.csv", index=False)
+    assert main([*args, str(tmp / "bad.csv")]) == 2

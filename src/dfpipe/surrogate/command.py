@@ -42,6 +42,9 @@ def add_parser(subparsers) -> None:
     c.add_argument("-o", "--output", required=True, help="capture netCDF")
     c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
     c.add_argument("--summary", default=None, help="YAML summary (statistics per water level, finding check)")
+    c.add_argument("--multifidelity", default=None, metavar="BUDGET.csv",
+                   help="budget CSV of 'dfpipe surrogate multifidelity': copied into the summary YAML "
+                   "(multifidelity_budget)")
     add_common(c)
     c.set_defaults(func=run, output_files=("output", "summary"), output_dirs=("plots",))
 
@@ -145,10 +148,30 @@ def _capture(args, cfg) -> int:
         raise exc from None
     capture_output.write_dataset(capture_output.to_dataset(arrays, summary), args.output)
     if args.summary:
+        if getattr(args, "multifidelity", None):
+            summary = {**summary, "multifidelity_budget": _budget_records(args.multifidelity)}
         write_text_atomic(args.summary, yaml.safe_dump(_plain(summary), sort_keys=False))
     if args.plots:
         capture_output.plot_capture(arrays, summary, args.plots)
     return 0
+
+
+def _budget_records(path):
+    """Rows of a multi-fidelity budget CSV, checked for its columns."""
+    import pandas as pd
+
+    from dfpipe.errors import InputError
+
+    try:
+        table = pd.read_csv(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read budget CSV ({exc})", file=path) from exc
+    for key in ("output", "water_level", "statistic", "estimate", "surrogate_sd", "montecarlo_sd", "bias",
+                "total_half_width"):
+        if key not in table.columns:
+            raise InputError("column missing (not a 'dfpipe surrogate multifidelity --budget' output?)",
+                             file=path, key=key)
+    return table.to_dict("records")
 
 
 def _plain(obj):

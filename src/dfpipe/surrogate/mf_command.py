@@ -41,7 +41,6 @@ def run(args) -> int:
 def _multifidelity(args) -> int:
     import logging
 
-    import pandas as pd
     import yaml
 
     from dfpipe.io.atomic import write_text_atomic
@@ -67,7 +66,6 @@ def _multifidelity(args) -> int:
                    "points_per_level": {float(l): len(data._points(l)) for l in data.levels},
                    "noise_variance": data.noise, "budget": budget.to_dict("records"), "finding_check": finding}
         write_text_atomic(args.summary, yaml.safe_dump(_plain(summary), sort_keys=False))
-    del pd
     return 0
 
 

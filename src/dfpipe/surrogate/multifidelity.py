@@ -43,7 +43,10 @@ def fit_levels(xs, ys, noise, seed=1, n_start=5, hyper_opt="Cobyla"):
     observations ``ys`` and per-level noise variances ``noise`` (same unit as y squared)."""
     import logging
 
-    from smt.applications import MFK
+    try:
+        from smt.applications import MFK
+    except ImportError as exc:  # optional dependency
+        raise RuntimeError("the multi-fidelity surrogate needs SMT: pip install 'dfpipe[multifidelity]'") from exc
 
     logging.getLogger("smt").setLevel(logging.WARNING)
     dim = xs[0].shape[1]
