@@ -69,6 +69,12 @@ def main() -> int:
     tl = time.perf_counter()
     loo = pd.concat([mf.leave_one_out(data, o) for o in OUTPUTS], ignore_index=True)
     t_loo = time.perf_counter() - tl
+    # sensitivity: one observation per point = its first run (member 0) instead of the replicate mean
+    first = mf.LevelData(table, OUTPUTS, file="capture_multifidelity_levels.csv",
+                         settings={**SETTINGS, "replicates": "first"})
+    loo_first = pd.concat([mf.leave_one_out(first, o) for o in OUTPUTS], ignore_index=True)
+    write_table_csv(loo_first, os.path.join(R, "capture_multifidelity_loo_first_run.csv"))
+    inside_first = loo_first.groupby("output").inside.agg(["sum", "count"])
     write_table_csv(loo, os.path.join(R, "capture_multifidelity_loo.csv"))
 
     # cost: single level at the finest l0 for the same total error of the mean
@@ -102,6 +108,7 @@ def main() -> int:
            "noise_variance": {o: dict(zip([f"{l:g}" for l in data.levels], v)) for o, v in data.noise.items()},
            "median_case_wall_s": costs, "finding": finding,
            "held_out_inside": {o: [int(r["sum"]), int(r["count"])] for o, r in inside.iterrows()},
+           "held_out_inside_first_run": {o: [int(r["sum"]), int(r["count"])] for o, r in inside_first.iterrows()},
            "cost": cost.to_dict("records"), "budget": budget.to_dict("records"),
            "wall_s": {"total": wall, "budget": t_budget, "leave_one_out": t_loo}}
     with open(os.path.join(R, "capture_multifidelity.json"), "w", encoding="utf-8") as fh:
@@ -118,7 +125,11 @@ def main() -> int:
           "", f"Wall time on the shared 2-core machine (1 thread): {wall:.0f} s in all, budget {t_budget:.0f} s, "
           f"leave-one-out {t_loo:.0f} s.", "",
           "## Held-out points at the finest level (95 % interval for a new run)", "",
+          "Observation per point: the mean of its replicates (default):", "",
           *[f"- {o}: {int(r['sum'])} of {int(r['count'])} inside" for o, r in inside.iterrows()], "",
+          "Sensitivity, observation per point = its first run (member 0; replicates for the noise only; "
+          "capture_multifidelity_loo_first_run.csv):", "",
+          *[f"- {o}: {int(r['sum'])} of {int(r['count'])} inside" for o, r in inside_first.iterrows()], "",
           loo.to_markdown(**fmt), "", "## Budget per water level (95 %; total = 1.96 sqrt(sur^2 + mc^2) + bias)", "",
           budget[cols].to_markdown(**fmt), "", "## Finding check on the total", "",
           *[f"- {o}: effect of the mean from h = {f['water_levels'][0]:g} to {f['water_levels'][1]:g} m "

@@ -34,7 +34,10 @@ DEFAULT_SETTINGS = {
     "water_levels": None,
     "slope_deg": None,
     "noise_floor": 1e-8,
+    "replicates": "mean",         # observation per point: "mean" of its replicates or its "first" run
+    "bounds": {"capture_rate": [0.0, 1.0], "capture_rate_debris": [0.0, 1.0]},  # evaluated values clipped
 }
+
 
 
 # ---------------------------------------------------------------- core: arrays in, model out
@@ -93,26 +96,29 @@ def bias_of(level_stats, ratio=2.0):
     return abs(d2), "last change between levels, as a bound (order not in the asymptotic range)"
 
 
-def statistic_budget(sm, samples, funcs, draws=200, bootstrap=200, confidence=0.95, ratio=2.0, seed=0):
+def statistic_budget(sm, samples, funcs, draws=200, bootstrap=200, confidence=0.95, ratio=2.0, seed=0,
+                     bounds=None):
     """Per statistic: finest-level estimate, its surrogate, Monte Carlo and bias parts and the total.
 
     samples: (N, dim) scaled inputs drawn from the input distribution. Surrogate part: standard
     deviation of the statistic over posterior draws y = m + z s with one z ~ N(0, 1) per draw
     (fully correlated posterior: an upper bound for the mean, by Minkowski). Monte Carlo part:
     bootstrap standard deviation over the N samples. Bias: :func:`bias_of` on the statistic at each
-    level's mean. Total half-width: z_(1+c)/2 sqrt(sd_sur^2 + sd_mc^2) + bias."""
+    level's mean. Total half-width: z_(1+c)/2 sqrt(sd_sur^2 + sd_mc^2) + bias. bounds (low, high): the
+    response's physical range (a capture rate lies in [0, 1]); every evaluated value is clipped to it."""
     rng = np.random.default_rng(seed)
     means, var = predict_levels(sm, samples)
+    clip = (lambda y: y) if bounds is None else (lambda y: np.clip(y, bounds[0], bounds[1]))
     fine, sd = means[:, -1], np.sqrt(var)
     zq = stats.norm.ppf(0.5 + confidence / 2)
     z = rng.standard_normal(draws)
     boot = rng.integers(0, len(fine), size=(bootstrap, len(fine)))
     out = {}
     for name, f in funcs.items():
-        est = float(f(fine))
-        sd_sur = float(np.std(f(fine[None, :] + z[:, None] * sd[None, :]), ddof=1))
-        sd_mc = float(np.std(f(fine[boot]), ddof=1))
-        level_stats = [float(f(means[:, k])) for k in range(means.shape[1])]
+        est = float(f(clip(fine)))
+        sd_sur = float(np.std(f(clip(fine[None, :] + z[:, None] * sd[None, :])), ddof=1))
+        sd_mc = float(np.std(f(clip(fine[boot])), ddof=1))
+        level_stats = [float(f(clip(means[:, k]))) for k in range(means.shape[1])]
         bias, bias_method = bias_of(level_stats, ratio)
         bias_v = 0.0 if not np.isfinite(bias) else bias
         half = zq * np.hypot(sd_sur, sd_mc) + bias_v
@@ -142,6 +148,8 @@ class LevelData:
         for col in LOG_FACTORS:
             if (t[col] <= 0).any():
                 raise InputError("must be > 0 (fitted in ln)", file=file, key=col)
+        if self.settings["replicates"] not in ("mean", "first"):
+            raise InputError("must be mean or first", file=file, key="replicates")
         self.table = t
         self.outputs = list(outputs)
         self.levels = sorted(t["l0"].unique(), reverse=True)  # coarse to fine
@@ -219,8 +227,16 @@ class LevelData:
             if exclude is not None and l0 == self.levels[-1]:
                 keep = ~np.all(np.isclose(d[list(FACTORS)].to_numpy(float), np.asarray(exclude, float)), axis=1)
                 d = d[keep]
-            xs.append(self.scale(d))
-            ys.append(d[output].to_numpy(float))
+            # one observation per point: the mean of its replicates ("mean"), or its first run (lowest member,
+            # "first"); its noise is taken as the level's single-run variance (for "mean" conservative: a mean of
+            # n runs has 1/n of it). The replicate rows as separate observations at one input gave overconfident
+            # MFK intervals on the measured data (benchmarks/results/capture_multifidelity.md).
+            if self.settings["replicates"] == "first" and "member" in d.columns:
+                d = d.sort_values("member", kind="stable")
+            g = d.groupby(list(FACTORS), sort=True)[output]
+            g = (g.first() if self.settings["replicates"] == "first" else g.mean()).reset_index()
+            xs.append(self.scale(g))
+            ys.append(g[output].to_numpy(float))
         return xs, ys
 
 
@@ -267,7 +283,7 @@ def budget(data: LevelData, settings=None):
         for wl in wls:
             check_inside({"water_level": data.box["water_level"]}, {"water_level": wl}, file=data.file)
             res = statistic_budget(sm, data.scale(input_samples(data, wl, s)), funcs, s["draws"], s["bootstrap"],
-                                   s["confidence"], ratio, seed=s["seed"])
+                                   s["confidence"], ratio, seed=s["seed"], bounds=s["bounds"].get(o))
             per_wl[wl] = res
             for stat, r in res.items():
                 rows.append({"output": o, "water_level": wl, "statistic": stat, **{k: v for k, v in r.items()
@@ -293,7 +309,8 @@ def predict_point(data: LevelData, models, point, confidence=0.95, file=None):
     for o, sm in models.items():
         means, var = predict_levels(sm, x)
         m, sd = float(means[0, -1]), float(np.sqrt(var[0] + data.noise[o][-1]))
-        out[o] = (m, m - zq * sd, m + zq * sd)
+        lo, hi = data.settings["bounds"].get(o, (-np.inf, np.inf))
+        out[o] = tuple(float(np.clip(v, lo, hi)) for v in (m, m - zq * sd, m + zq * sd))
     return out
 
 
