@@ -19,13 +19,12 @@ import os
 import sys
 import time
 
-import numpy as np
 import pandas as pd
 
 sys.path.insert(0, os.path.join(os.path.dirname(__file__), "..", "src"))
 
-from dfpipe.io.csv_output import write_table_csv  # noqa: E402
-from dfpipe.surrogate import multifidelity as mf  # noqa: E402
+from dfpipe.io.csv_output import write_table_csv
+from dfpipe.surrogate import multifidelity as mf
 
 R = os.path.join(os.path.dirname(__file__), "results")
 OUTPUTS = ["capture_rate", "capture_rate_debris"]
@@ -35,7 +34,8 @@ SETTINGS = {"outputs": OUTPUTS,
 
 
 def levels_table() -> pd.DataFrame:
-    fs = json.load(open(os.path.join(R, "full_study", "surfaces.json"), encoding="utf-8"))
+    with open(os.path.join(R, "full_study", "surfaces.json"), encoding="utf-8") as fh:
+        fs = json.load(fh)
     c = pd.DataFrame(fs["cases"])
     c = c[c.slope_deg == 10.0].copy()
     c["capture_rate"] = 1 - c.overflow_volume / c.inflow_volume
@@ -63,7 +63,7 @@ def main() -> int:
     write_table_csv(table, os.path.join(R, "capture_multifidelity_levels.csv"))
     data = mf.LevelData(table, OUTPUTS, file="capture_multifidelity_levels.csv", settings=SETTINGS)
     tb = time.perf_counter()
-    budget, finding, models = mf.budget(data)
+    budget, finding, _ = mf.budget(data)
     t_budget = time.perf_counter() - tb
     write_table_csv(budget, os.path.join(R, "capture_multifidelity_budget.csv"))
     tl = time.perf_counter()
@@ -122,13 +122,13 @@ def main() -> int:
           + ", ".join(f"{k}: {v}" for k, v in res["runs_per_level"].items()) + ". Noise variance per level "
           "(from the replicates): " + "; ".join(f"{o} " + ", ".join(f"{v:.3g}" for v in vs)
                                                   for o, vs in data.noise.items()) + ".",
-          "", f"Wall time on the shared 2-core machine (1 thread): {wall:.0f} s in all, budget {t_budget:.0f} s, "
-          f"leave-one-out {t_loo:.0f} s.", "",
+          "", (f"Wall time on the shared 2-core machine (1 thread): {wall:.0f} s in all, budget {t_budget:.0f} s, "
+               f"leave-one-out {t_loo:.0f} s."), "",
           "## Held-out points at the finest level (95 % interval for a new run)", "",
           "Observation per point: the mean of its replicates (default):", "",
           *[f"- {o}: {int(r['sum'])} of {int(r['count'])} inside" for o, r in inside.iterrows()], "",
-          "Sensitivity, observation per point = its first run (member 0; replicates for the noise only; "
-          "capture_multifidelity_loo_first_run.csv):", "",
+          ("Sensitivity, observation per point = its first run (member 0; replicates for the noise only; "
+           "capture_multifidelity_loo_first_run.csv):"), "",
           *[f"- {o}: {int(r['sum'])} of {int(r['count'])} inside" for o, r in inside_first.iterrows()], "",
           loo.to_markdown(**fmt), "", "## Budget per water level (95 %; total = 1.96 sqrt(sur^2 + mc^2) + bias)", "",
           budget[cols].to_markdown(**fmt), "", "## Finding check on the total", "",

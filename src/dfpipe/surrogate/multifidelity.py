@@ -72,8 +72,11 @@ def predict_levels(sm, x):
 
 def _stat_functions(quantiles, threshold):
     funcs = {"mean": lambda y: np.mean(y, axis=-1)}
+    def quantile(q):
+        return lambda y: np.quantile(y, q, axis=-1)
+
     for q in quantiles:
-        funcs[f"q{q:g}"] = (lambda qq: lambda y: np.quantile(y, qq, axis=-1))(q)
+        funcs[f"q{q:g}"] = quantile(q)
     funcs[f"P_ge_{threshold:g}"] = lambda y: np.mean(y >= threshold, axis=-1)
     return funcs
 
