@@ -232,8 +232,7 @@ class LevelData:
                 d = d[keep]
             # one observation per point: the mean of its replicates ("mean"), or its first run (lowest member,
             # "first"); its noise is taken as the level's single-run variance (for "mean" conservative: a mean of
-            # n runs has 1/n of it). The replicate rows as separate observations at one input gave overconfident
-            # MFK intervals on the measured data (benchmarks/results/capture_multifidelity.md).
+            # n runs has 1/n of it). Held-out coverage of each choice on the measured data: docs/capture.md.
             if self.settings["replicates"] == "first" and "member" in d.columns:
                 d = d.sort_values("member", kind="stable")
             g = d.groupby(list(FACTORS), sort=True)[output]
