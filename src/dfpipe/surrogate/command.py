@@ -42,8 +42,28 @@ def add_parser(subparsers) -> None:
     c.add_argument("-o", "--output", required=True, help="capture netCDF")
     c.add_argument("--plots", default=None, help="folder for histogram / CDF PNGs")
     c.add_argument("--summary", default=None, help="YAML summary (statistics per water level, finding check)")
+    c.add_argument("--multifidelity", default=None, metavar="BUDGET.csv",
+                   help="budget CSV of 'dfpipe surrogate multifidelity': copied into the summary YAML "
+                   "(multifidelity_budget)")
     add_common(c)
     c.set_defaults(func=run, output_files=("output", "summary"), output_dirs=("plots",))
+
+    m = sub.add_parser("multifidelity",
+                       help="multi-fidelity (co-kriging over l0) capture rates with a total error budget")
+    m.add_argument("levels", help="levels CSV: one row per run (tau_B, eta_B, slope_deg, water_level, l0, "
+                   "member, outputs); replicates give each level's noise")
+    m.add_argument("--settings", default=None, help="YAML of multi-fidelity settings (docs/capture.md)")
+    m.add_argument("-o", "--output", required=True, help="multi-fidelity surfaces JSON (input of 'predict')")
+    m.add_argument("--budget", default=None, help="budget CSV (one row per output, water level, statistic)")
+    m.add_argument("--summary", default=None, help="YAML: budget, noise per level, finding check")
+    add_common(m)
+    m.set_defaults(func=run, output_files=("output", "budget", "summary"), output_dirs=())
+
+    q = sub.add_parser("predict", help="prediction with its 95 % interval at one point, one line per output")
+    q.add_argument("surfaces", help="multi-fidelity surfaces JSON from 'dfpipe surrogate multifidelity'")
+    q.add_argument("--point", required=True, help="tau_B=..,eta_B=..,slope_deg=..,water_level=..")
+    add_common(q)
+    q.set_defaults(func=run, output_files=(), output_dirs=())
 
 
 def _capture_config(paths: list[str]) -> tuple[dict, str]:
@@ -55,6 +75,10 @@ def _capture_config(paths: list[str]) -> tuple[dict, str]:
 
 
 def run(args: argparse.Namespace) -> int:
+    if args.action in ("multifidelity", "predict"):
+        from dfpipe.surrogate import mf_command
+
+        return mf_command.run(args)
     cfg, args.config = _capture_config(args.config)
     if args.action == "design":
         return _design(args, cfg)
@@ -124,10 +148,30 @@ def _capture(args, cfg) -> int:
         raise exc from None
     capture_output.write_dataset(capture_output.to_dataset(arrays, summary), args.output)
     if args.summary:
+        if getattr(args, "multifidelity", None):
+            summary = {**summary, "multifidelity_budget": _budget_records(args.multifidelity)}
         write_text_atomic(args.summary, yaml.safe_dump(_plain(summary), sort_keys=False))
     if args.plots:
         capture_output.plot_capture(arrays, summary, args.plots)
     return 0
+
+
+def _budget_records(path):
+    """Rows of a multi-fidelity budget CSV, checked for its columns."""
+    import pandas as pd
+
+    from dfpipe.errors import InputError
+
+    try:
+        table = pd.read_csv(path)
+    except (OSError, ValueError) as exc:
+        raise InputError(f"cannot read budget CSV ({exc})", file=path) from exc
+    for key in ("output", "water_level", "statistic", "estimate", "surrogate_sd", "montecarlo_sd", "bias",
+                "total_half_width"):
+        if key not in table.columns:
+            raise InputError("column missing (not a 'dfpipe surrogate multifidelity --budget' output?)",
+                             file=path, key=key)
+    return table.to_dict("records")
 
 
 def _plain(obj):
