@@ -101,8 +101,8 @@ def test_inflow_hydrograph_and_structure_files_are_inputs(tmp_path):
         '{"type": "Polygon", "coordinates": [[[20, 0], [21, 0], [21, 8], [20, 8], [20, 0]]]}')
     touch_all(wd)
     restore = edited(wd / "config" / "scenes" / "q.csv")
-    assert dry_run_jobs(wd) == {"runout": 1, "all": 1}
+    assert dry_run_jobs(wd) == {"runout": 1, "intensity_map": 2, "all": 1}
     restore()
     restore = edited(wd / "config" / "scenes" / "wall.geojson")
-    assert dry_run_jobs(wd) == {"terrain": 1, "runout": 1, "all": 1}
+    assert dry_run_jobs(wd) == {"terrain": 1, "runout": 1, "intensity_map": 2, "all": 1}
     restore()
