@@ -34,6 +34,8 @@ properties:
       (docs/performance.md)
   rheology:
     $ref: rheology.schema.yaml
+  granular:
+    $ref: granular.schema.yaml
   capture:
     $ref: capture.schema.yaml
   resolution_check:
