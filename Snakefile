@@ -14,6 +14,7 @@ include: "workflow/rules/compile.smk"  # kernels_compiled(), an input of the sol
 include: "workflow/rules/runout.smk"
 include: "workflow/rules/erosion.smk"
 include: "workflow/rules/rheology.smk"
+include: "workflow/rules/granular.smk"
 include: "workflow/rules/reservoir.smk"
 include: "workflow/rules/capture.smk"
 include: "workflow/rules/ensemble.smk"
@@ -24,7 +25,7 @@ include: "workflow/rules/report.smk"
 
 def stage_targets():
     """The targets of every stage the report reads (each .smk defines its <stage>_targets())."""
-    return (terrain_targets() + runout_targets() + erosion_targets() + rheology_targets()
+    return (terrain_targets() + runout_targets() + erosion_targets() + rheology_targets() + granular_targets()
             + reservoir_targets() + capture_targets() + ensemble_targets() + resolution_targets())
 
 

@@ -6,3 +6,10 @@ keep-going: true       # a failed case does not stop the independent ones
 rerun-incomplete: true # outputs of an interrupted run are redone, not trusted
 retries: 0             # a local failure is a real error: report it
 printshellcmds: true
+# The granular stage's DEM chute runs are serial (one core each); several (base, slope) runs share the
+# machine's cores as separate jobs.
+set-threads:
+  granular_chute: 1
+  granular_fit: 1
+set-resources:
+  granular_chute: {mem_mb: 1000}

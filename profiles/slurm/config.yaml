@@ -47,6 +47,8 @@ set-threads:
   erosion_budget: 1
   reservoir_case: 1    # a few hundred particles at l0 = 0.04 m: serial kernels; parallel across jobs
   rheology: 1
+  granular_chute: 1    # serial DEM kernels (408 spheres): parallel across (base, slope) jobs
+  granular_fit: 1
   surrogate_fit: 1
   capture: 1
   report: 1
@@ -61,6 +63,9 @@ set-resources:
   runout: {mem_mb: 1000, runtime: "30 * attempt"}
   reservoir_case: {mem_mb: 1000, runtime: "5 * attempt", group_lanes: 1}
   rheology: {mem_mb: 1000, runtime: "15 * attempt"}
+  # one chute run: 16 s flow of 408 spheres is 343 s wall at load 4-10 (docs/granular-chute.md)
+  granular_chute: {mem_mb: 1000, runtime: "60 * attempt"}
+  granular_fit: {mem_mb: 1000, runtime: "10 * attempt"}
   # a cold compile of one solver's kernels: 121 s cpu for all three solvers (483 s wall at load ~17)
   compile_kernels: {mem_mb: 2000, runtime: "20 * attempt"}
   # one Furue member: 47-48 s cpu at its 10 m grid (benchmarks/results/ensemble_furue.md)
