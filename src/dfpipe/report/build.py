@@ -8,7 +8,7 @@ from pathlib import Path
 from dfpipe.io.atomic import atomic_path, write_text_atomic
 from dfpipe.report import html, provenance
 from dfpipe.report.html import Section, slug
-from dfpipe.report.sections import (benchmarks, parameters, reservoir, resolution, rheology, runout, summary,
+from dfpipe.report.sections import (benchmarks, granular, parameters, reservoir, resolution, rheology, runout, summary,
                                     surrogate, terrain)
 from dfpipe.report.sections import ensemble as ensemble_section
 from dfpipe.report.study import Study, load
@@ -36,6 +36,7 @@ def benchmark_mode(study: Study) -> str:
 def sections_of(study: Study) -> list[Section]:
     sections = [summary.build(study)] + [scene_section(study, scene) for scene in study.scenes]
     sections.append(rheology.build(study))
+    sections.append(granular.build(study))
     mode = benchmark_mode(study)
     if mode == "full":
         sections.append(benchmarks.build(study))

@@ -309,3 +309,22 @@ def error_vs_time(lines: list[tuple[str, np.ndarray, np.ndarray]], xlabel: str, 
     if lines:
         ax.legend(fontsize=8)
     return png_bytes(fig, title)
+
+
+def depth_profiles(panels_: list[tuple[str, list[tuple]]], ylabel: str, title: str) -> bytes:
+    """Side-by-side panels of quantities against height: each panel (xlabel, curves), a curve
+    (label, values, y[, band_low, band_high]) drawn as a line, with a shaded band when given."""
+    fig, axes = plt.subplots(1, len(panels_), figsize=(3.3 * len(panels_), 4.2), layout="constrained", squeeze=False)
+    for ax, (xlabel, curves) in zip(axes[0], panels_):
+        for curve in curves:
+            label, values, y = curve[:3]
+            (line,) = ax.plot(values, y, label=label)
+            if len(curve) == 5:
+                ax.fill_betweenx(y, curve[3], curve[4], color=line.get_color(), alpha=0.2, linewidth=0)
+        ax.set_xlabel(xlabel)
+        ax.grid(alpha=0.3)
+        if curves:
+            ax.legend(fontsize=7)
+    axes[0][0].set_ylabel(ylabel)
+    fig.suptitle(title)
+    return png_bytes(fig, title)

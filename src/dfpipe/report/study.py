@@ -82,6 +82,18 @@ class Study:
         return self.study_dir / "rheology"
 
     @property
+    def granular_dir(self) -> Path:
+        return self.study_dir / "granular"
+
+    def granular_chute(self, base: str, slope: float) -> Path:
+        """chute.nc of one granular run (workflow/rules/granular.smk names it so)."""
+        return self.granular_dir / f"chute_{base}_{float(slope):g}.nc"
+
+    @property
+    def granular_law(self) -> Path:
+        return self.granular_dir / "friction_law.yaml"
+
+    @property
     def benchmark_dirs(self) -> list[Path]:
         """Folders whose benchmarks/*.tsv belong to this study: its scenes' and its own."""
         return [self.scene_dir(s) for s in self.scenes] + [self.study_dir]
