@@ -21,6 +21,7 @@ TABLES = {
     "particles.nc": ("dfpipe.runout.output", "PARTICLE_VARS"),
     "bed_budget.csv": ("dfpipe.erosion.budget", "COLUMNS"),
     "parameters.nc": ("dfpipe.rheology.outputs", "PARAMETERS"),
+    "chute.nc": ("dfpipe.granular.stage", "VARIABLES"),
     "case.nc": ("dfpipe.reservoir.case", "VARIABLES"),
     "capture.nc": ("dfpipe.surrogate.capture_output", "VARIABLES"),
     "member.nc": ("dfpipe.ensemble.member", "VARIABLES"),
