@@ -22,7 +22,9 @@ Profiles: dfpipe's Gaussian coarse-graining (w = a/2) against LAMMPS's bins of 2
 Throughput: particle-steps per CPU second of the flow phase, one thread each.
 
     NUMBA_NUM_THREADS=1 PYTHONPATH=src nice -n 10 python benchmarks/granular_peer_lammps.py
-writes benchmarks/results/granular_peer_lammps.{md,json}.
+        --case mu_r=0.05 / --case mu_r=0   (one case per process, a few minutes each)
+    PYTHONPATH=src python benchmarks/granular_peer_lammps.py     (the table)
+writes benchmarks/results/granular_peer_lammps/<case>.json and benchmarks/results/granular_peer_lammps.{md,json}.
 """
 
 from __future__ import annotations
@@ -35,6 +37,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -45,6 +48,7 @@ HERE = Path(__file__).resolve().parent
 OUT = HERE / "results"
 SLOPE, FLOW, AVG = 27.0, 3.0, 1.0
 SPEC = chute.ChuteSpec(base="rough", theta_deg=SLOPE, flow_time=FLOW, average_time=AVG)
+CASES = {"mu_r=0.05": 0.05, "mu_r=0": 0.0}  # rolling resistance of the chute runs; none (the laws are then identical)
 
 
 def lammps_input(sim, spec, folder: Path) -> Path:
@@ -79,9 +83,11 @@ def lammps_input(sim, spec, folder: Path) -> Path:
     eta_pair = 2 * zeta * math.sqrt(2 * kn / m_mean)
     eta_wall = 2 * zeta * math.sqrt(kn / m_mean)
 
+    rolling = f"rolling sds {k_roll} {g_roll} {mu_r} " if mu_r > 0 else ""
+
     def law(eta, mu):
         return (f"hooke {kn} {eta} tangential linear_history {kt} {math.sqrt(2.0 / 7.0)} {mu} "
-                f"rolling sds {k_roll} {g_roll} {mu_r} damping mass_velocity")
+                f"{rolling}damping mass_velocity")
 
     th = math.radians(spec.theta_deg)
     dt = sim.dt
@@ -140,15 +146,33 @@ def read_profile(path: Path, area: float, grid_step: float):
         w = np.where(mass > 0, mwz / mass, 0.0)
     # mass per bin per sample / volume -> solid fraction
     # ave/chunk with norm all: count = mean atoms per bin and sample, mass = mean atom mass
-    return {"y": y, "u": u, "spin": w, "solid_fraction": count * mass / (area * grid_step * SPEC.density)}
+    return {"y": y, "u": u, "spin": w, "solid_fraction": count * mass / (area * grid_step * 2650.0)}
 
 
 def main() -> int:
-    OUT.mkdir(parents=True, exist_ok=True)
-    res = {"slope_deg": SLOPE, "flow_time_s": FLOW, "average_time_s": AVG}
+    """``--case NAME`` runs one case (CASES) into results/granular_peer_lammps/NAME.json; no argument
+    collects the cases there into the table."""
+    folder = OUT / "granular_peer_lammps"
+    folder.mkdir(parents=True, exist_ok=True)
+    if len(sys.argv) > 2 and sys.argv[1] == "--case":
+        res = run_case(replace(SPEC, rolling_friction=CASES[sys.argv[2]]))
+        (folder / f"{sys.argv[2]}.json").write_text(json.dumps(res, indent=1))
+        return 0
+    cases = {name: json.loads((folder / f"{name}.json").read_text()) for name in CASES
+             if (folder / f"{name}.json").is_file()}
+    (OUT / "granular_peer_lammps.json").write_text(json.dumps(cases, indent=1))
+    text = "\n".join(markdown(name, res) for name, res in cases.items())
+    (OUT / "granular_peer_lammps.md").write_text(HEADER + text)
+    print(HEADER + text)
+    return 0
+
+
+def run_case(spec) -> dict:
+    res = {"slope_deg": spec.theta_deg, "flow_time_s": spec.flow_time, "average_time_s": spec.average_time,
+           "rolling_friction": spec.rolling_friction}
     # --- dfpipe
     t0 = time.process_time()
-    dres = chute.run(SPEC)
+    dres = chute.run(spec)
     dfp_cpu = time.process_time() - t0
     s = dres.summary
     res["dfpipe"] = {"particles": s["particles_total"], "flowing": s["flowing_particles"], "dt_s": s["dt"],
@@ -161,10 +185,10 @@ def main() -> int:
     if lmp is None:
         res["lammps"] = {"error": "no lmp executable on PATH (apt-get install lammps)"}
     else:
-        sim, info = chute.build(SPEC)
+        sim, info = chute.build(spec)
         with tempfile.TemporaryDirectory() as tmp:
             folder = Path(tmp)
-            lammps_input(sim, SPEC, folder)
+            lammps_input(sim, spec, folder)
             env = dict(os.environ, OMP_NUM_THREADS="1")
             c0 = os.times()
             w0 = time.perf_counter()
@@ -184,7 +208,7 @@ def main() -> int:
                 n = sim.n
                 steps = [int(ln.split("for")[1].split()[0]) for ln in loops]
                 flow_cpu = sum(loop_s[i] * cpu_pct[i] / 100.0 for i in (1, 2))
-                lp = read_profile(folder / "profile.txt", SPEC.length * SPEC.width, SPEC.grid_step)
+                lp = read_profile(folder / "profile.txt", spec.length * spec.width, spec.grid_step)
                 res["lammps"] = {
                     "version": log.splitlines()[0] if log else "", "particles": n, "dt_s": sim.dt,
                     "flow_steps": steps[1] + steps[2], "loop_s": loop_s, "cpu_percent": cpu_pct,
@@ -214,21 +238,22 @@ def main() -> int:
                     "profile": {"y": y[mask].tolist(), "u_dfpipe": ud.tolist(), "u_lammps": ul.tolist(),
                                 "spin_dfpipe": wd.tolist(), "spin_lammps": wl.tolist()},
                 }
-    (OUT / "granular_peer_lammps.json").write_text(json.dumps(res, indent=1))
-    (OUT / "granular_peer_lammps.md").write_text(markdown(res))
-    print(markdown(res))
-    return 0
+    return res
 
 
-def markdown(res: dict) -> str:
+HEADER = ("# Peer side by side: rough-base chute, dfpipe DEM vs LAMMPS\n\n"
+          "Same particles (dfpipe's initial state written as a LAMMPS data file), contact law (linear "
+          "spring-dashpot, damping matched to e = 0.1 for the mean pair and for particle-wall/base contacts; "
+          "history tangential spring k_t = 2/7 k_n, Coulomb mu = 1), time step and count; rolling resistance "
+          "dfpipe type C vs LAMMPS `rolling sds` with the same stiffness and limit torque (their damping and "
+          "plastic reset differ), or none. One thread each, on the shared 2-core machine (load from 4 other "
+          "engineers), CPU seconds of the flow phase. benchmarks/granular_peer_lammps.py.\n\n")
+
+
+def markdown(name: str, res: dict) -> str:
     d, lm = res["dfpipe"], res["lammps"]
-    lines = [f"# Peer side by side: rough-base chute, dfpipe DEM vs LAMMPS ({res['slope_deg']:g} deg, "
-             f"{res['flow_time_s']:g} s flow, last {res['average_time_s']:g} s averaged)", "",
-             "Same particles, contact law (linear spring-dashpot from e, history tangential spring, Coulomb mu), "
-             "time step and count; rolling resistance: dfpipe type C vs LAMMPS `rolling sds` with the same "
-             "stiffness and limit torque (damping and plastic reset differ). One thread each, on the shared 2-core "
-             "machine (load from 4 other engineers). benchmarks/granular_peer_lammps.py.", "",
-             "| | dfpipe | LAMMPS |", "|---|---|---|"]
+    lines = [f"## {name}: {res['slope_deg']:g} deg, {res['flow_time_s']:g} s flow, last "
+             f"{res['average_time_s']:g} s averaged", "", "| | dfpipe | LAMMPS |", "|---|---|---|"]
     if "error" in lm:
         lines.append(f"| run | {d['particles']} particles, {d['flow_steps']} flow steps | **not run: {lm['error']}** |")
         return "\n".join(lines) + "\n"
@@ -249,6 +274,7 @@ def markdown(res: dict) -> str:
         "flow is still accelerating (dfpipe reaches steady state at ~5 s, docs/granular-chute.md), so the two "
         "chaotic runs are compared while transient: differences include run-to-run scatter, the coarse-graining "
         "(Gaussian vs bins) and the rolling model.",
+        "",
     ]
     return "\n".join(lines) + "\n"
 

@@ -192,6 +192,14 @@ properties:
         description: >-
           Flow-rule slope beta used when the runs carry no stopping bracket (no stopped slope below a
           flowing one at one thickness) to split the fitted beta / L (-; Pouliquen & Forterre 2002)
+      i0_fallback:
+        type: number
+        exclusiveMinimum: 0
+        default: 0.279
+        description: >-
+          I_0 of mu(I) (-) used when the runs do not identify all three parameters (a narrow range of I:
+          few slopes); then only mu_s and mu_2 are fitted (default: glass beads, Jop, Forterre & Pouliquen
+          2006, given, not fitted)
       exclude_diameters:
         type: number
         minimum: 0

@@ -203,6 +203,28 @@ def run_chute(block: dict, base: str, slope: float, progress=None):
     return ds
 
 
+def fit_mu_of_i(inertial, mu, i0_fallback: float):
+    """(Fit, how): the three-parameter mu(I) fit when the data identify it (mu_s off its bound 0,
+    every relative standard error under 0.5), else mu_s and mu_2 at I_0 = i0_fallback."""
+    from scipy import optimize
+
+    lo, hi = float(np.min(inertial)), float(np.max(inertial))
+    span = f"I in [{lo:.3g}, {hi:.3g}], mu in [{float(np.min(mu)):.3g}, {float(np.max(mu)):.3g}], {inertial.size} points"
+    try:
+        full = laws.fit_mu_of_i(inertial, mu)
+        p, se = full.params, full.stderr
+        if p["mu_s"] > 1e-3 and all(se[k] < 0.5 * abs(p[k]) for k in ("mu_s", "mu_2", "I_0")):
+            return full, f"three-parameter fit ({span})"
+    except InputError:
+        pass
+    res = optimize.least_squares(lambda q: laws.mu_of_i(inertial, q[0], q[1], i0_fallback) - mu,
+                                 [float(np.min(mu)) - 0.05, float(np.max(mu)) + 0.1], bounds=([0, 0], [np.inf, np.inf]),
+                                 x_scale="jac", xtol=1e-14, ftol=1e-14, gtol=1e-14)
+    out = laws._finish(res, ("mu_s", "mu_2"), inertial.size, fixed={"I_0": float(i0_fallback)})
+    return out, (f"the three-parameter fit is not identified by these runs ({span}): mu_s and mu_2 fitted at "
+                 f"I_0 = {i0_fallback:g} (granular.fit.i0_fallback, given)")
+
+
 def fit(datasets: list, block: dict, sources: list[str]) -> dict:
     """The friction-law parameter document from chute datasets (each as ``run_chute`` wrote it)."""
     conf = block["fit"]["confidence"]
@@ -224,7 +246,7 @@ def fit(datasets: list, block: dict, sources: list[str]) -> dict:
     slopes = sorted({float(ds.attrs["slope_deg"]) for ds in flowing})
     if len(slopes) < 2:
         raise InputError(f"mu(I) needs flowing runs at two slopes at least, got {slopes}", key="granular.slopes_deg")
-    mu_i = laws.fit_mu_of_i(ii, mm)
+    mu_i, how = fit_mu_of_i(ii, mm, block["fit"]["i0_fallback"])
     mu1, mu2, i0 = (mu_i.params[k] for k in ("mu_s", "mu_2", "I_0"))
     if not mu2 > mu1:
         raise InputError(f"mu(I) fit gave mu_2 = {mu2:.4g} <= mu_s = {mu1:.4g}", key="granular.slopes_deg")
@@ -256,7 +278,7 @@ def fit(datasets: list, block: dict, sources: list[str]) -> dict:
     if length is None:
         length = beta / ratio
     pred = ratio * x
-    note = (f"mu1 = mu_s and mu2 = mu_2 of the mu(I) fit; beta / L = {ratio:.6g} from the Froude numbers of "
+    note = (f"mu(I): {how}; mu1 = mu_s and mu2 = mu_2 of the mu(I) fit; beta / L = {ratio:.6g} from the Froude numbers of "
             f"{int(inside.sum())} flowing runs (rms {float(np.sqrt(np.mean((fr[inside] - pred[inside]) ** 2))):.4g}); "
             + method)
     doc = laws.parameter_document({"mu1": mu1, "mu2": mu2, "L": length, "beta": beta}, d, mu_i=mu_i,
