@@ -42,6 +42,8 @@ VARIABLES = {
                       "flowing runs"),
     "u_model_low": Var(("y",), "m s-1", "model velocity at T of the 0.90 quantile (band)", "flowing runs"),
     "u_model_high": Var(("y",), "m s-1", "model velocity at T of the 0.99 quantile (band)", "flowing runs"),
+    "u_model_fitted_t": Var(("y",), "m s-1", "micropolar model velocity at the T that gives the DEM's surface speed "
+                            "(attribute t_fitted)", "flowing runs"),
     "probability": Var(("probability",), "1", "cumulative probability of the T distribution"),
     "energy_ratio_quantile": Var(("probability",), "1",
                                  "quantile of the per-particle energy ratio T = E_k / E_r over the averaging window"),
@@ -124,6 +126,25 @@ def solve_model(block: dict, base: str, theta: float, h: float, rho: float, t_va
     return micropolar.solve(mat, h, theta, base=base, slip_length=mp["slip_length"] if base == "smooth" else None)
 
 
+def fitted_t_model(block: dict, base: str, theta: float, h: float, rho: float, yy, u_dem):
+    """(T, model u at yy, rms error / max DEM u) for the T at which the model's surface speed is the
+    DEM's (bisection in log10 T over [-2, 7]); (NaN, NaN..., NaN) when no T in that range gives it."""
+    from scipy.optimize import brentq
+
+    target = float(u_dem[-1])
+
+    def miss(lt):
+        return solve_model(block, base, theta, h, rho, 10.0**lt).u[-1] - target
+
+    try:
+        lt = brentq(miss, -2.0, 7.0, xtol=1e-4)
+    except ValueError:  # no sign change: the model is faster (or slower) than the DEM at every T
+        return float("nan"), np.full(len(yy), np.nan), float("nan")
+    m = solve_model(block, base, theta, h, rho, 10.0**lt)
+    u = np.interp(yy, m.y, m.u)
+    return float(10.0**lt), u, float(np.sqrt(np.mean((u - u_dem) ** 2)) / np.max(np.abs(u_dem)))
+
+
 def run_chute(block: dict, base: str, slope: float, progress=None):
     """One DEM run and its model: an xarray Dataset (``VARIABLES``; attributes in docs/granular.md)."""
     import xarray as xr
@@ -155,7 +176,8 @@ def run_chute(block: dict, base: str, slope: float, progress=None):
         "t_quantile": float(block["micropolar"]["t_quantile"]), "samples": int(prof["samples"]),
     }
     nan = np.full(y.size, np.nan)
-    model = {"u_model": nan.copy(), "spin_model": nan.copy(), "u_model_low": nan.copy(), "u_model_high": nan.copy()}
+    model = {"u_model": nan.copy(), "spin_model": nan.copy(), "u_model_low": nan.copy(), "u_model_high": nan.copy(),
+             "u_model_fitted_t": nan.copy()}
     if flowing:
         top, mask = _flow_layer(prof, base_top)
         h = top - base_top
@@ -177,7 +199,10 @@ def run_chute(block: dict, base: str, slope: float, progress=None):
         du = model["u_model"][mask] - u_dem
         w_ref = float(np.max(np.abs(w_dem))) or 1.0
         dw = model["spin_model"][mask] - w_dem
+        t_fit, u_fit, rms_fit = fitted_t_model(block, base, slope, h, rho, yy, u_dem)
+        model["u_model_fitted_t"][mask] = u_fit
         attrs.update({
+            "t_fitted": t_fit, "u_rms_error_rel_fitted_t": rms_fit,
             "flow_depth_m": h, "flow_solid_fraction": phi, "flow_bulk_density_kg_m3": rho,
             "u_surface": float(u_dem[-1]), "u_depth_mean": float(np.average(u_dem, weights=prof["solid_fraction"][mask])),
             "froude": float(laws.froude(slope, h, float(np.average(u_dem, weights=prof["solid_fraction"][mask])))),
@@ -292,6 +317,8 @@ def fit(datasets: list, block: dict, sources: list[str]) -> dict:
         **({k: float(ds.attrs[k]) for k in ("flow_depth_m", "u_surface", "u_depth_mean", "froude", "t96", "t_model",
                                              "model_u_surface", "u_rms_error_rel", "u_max_error_rel",
                                              "spin_rms_error_rel")} if int(ds.attrs["flowing"]) else {}),
+        **({k: float(ds.attrs[k]) for k in ("t_fitted", "u_rms_error_rel_fitted_t") if k in ds.attrs}
+           if int(ds.attrs["flowing"]) else {}),
     } for ds, src in zip(datasets, sources)]
     laws.validate_document(doc, "<document>")
     return doc

@@ -43,6 +43,8 @@ def build(study: Study) -> Section:
                      f"{100 * float(a['kinetic_drift']):+.1f}", f"{float(a['t96']):.3g}" if flowing else "-",
                      *(f"{float(a[k]):.3f}" if flowing else "-" for k in ("u_surface", "model_u_surface")),
                      *(f"{100 * float(a[k]):.1f}" if flowing else "-" for k in ("u_rms_error_rel", "spin_rms_error_rel")),
+                     f"{float(a.get('t_fitted', np.nan)):.4g}" if flowing else "-",
+                     f"{100 * float(a.get('u_rms_error_rel_fitted_t', np.nan)):.1f}" if flowing else "-",
                      f"{float(a['wall_time_s']):.0f}"])
         if flowing:
             section.figures.append(profile_figure(ds, base, slope))
@@ -50,7 +52,8 @@ def build(study: Study) -> Section:
     if rows:
         section.tables.append(Table("Chute runs (DEM) and the micropolar model at the run's T", [
             "base", "slope (°)", "state", "steadiness", "KE change over window (%)", "T 96 %", "u surface DEM (m/s)",
-            "u surface model (m/s)", "u rms error (% of u max)", "spin rms error (% of max)", "wall time (s)"], rows))
+            "u surface model (m/s)", "u rms error (% of u max)", "spin rms error (% of max)",
+            "T giving the DEM surface speed", "u rms error there (%)", "wall time (s)"], rows))
     if law.is_file():
         doc = readers.yaml_file(study.use(law))
         section.tables.append(law_table(doc))
@@ -89,7 +92,9 @@ def profile_figure(ds, base: str, slope: float) -> Figure:
     panels = [
         ("u (m/s)", [("DEM", ds["u"].values[m], yy),
                      (f"model, T = {float(ds.attrs['t_model']):.3g} (band: T of q 0.90-0.99)", um, yy,
-                      ds["u_model_low"].values[m], ds["u_model_high"].values[m])]),
+                      ds["u_model_low"].values[m], ds["u_model_high"].values[m])]
+         + ([(f"model at T = {float(ds.attrs['t_fitted']):.4g} (DEM surface speed)", ds["u_model_fitted_t"].values[m], yy)]
+            if "u_model_fitted_t" in ds and np.isfinite(float(ds.attrs.get("t_fitted", np.nan))) else [])),
         ("spin (1/s)", [("DEM", ds["spin"].values[m], yy), ("model ω", ds["spin_model"].values[m], yy)]),
         ("solid fraction", [("DEM", ds["solid_fraction"].values[m], yy)]),
         ("granular temperature (m²/s²)", [("DEM", ds["granular_temperature"].values[m], yy)]),
