@@ -270,10 +270,16 @@ def markdown(name: str, res: dict) -> str:
         "",
         f"Profiles on dfpipe's grid from the base top to the flow top ({c['flow_top_m']:.3f} m): u differs by "
         f"{100 * c['u_rms_diff_rel']:.1f} % rms and {100 * c['u_max_diff_rel']:.1f} % at most of dfpipe's max u; "
-        f"spin by {100 * c['spin_rms_diff_rel']:.1f} % rms of dfpipe's max |spin|. After {res['flow_time_s']:g} s the "
-        "flow is still accelerating (dfpipe reaches steady state at ~5 s, docs/granular-chute.md), so the two "
-        "chaotic runs are compared while transient: differences include run-to-run scatter, the coarse-graining "
-        "(Gaussian vs bins) and the rolling model.",
+        f"spin by {100 * c['spin_rms_diff_rel']:.1f} % rms of dfpipe's max |spin|. "
+        + ("**The LAMMPS layer came to rest** (its mean speed rose to ~0.1 m/s in the first 0.5 s after the tilt, "
+           "fell to 0.015 m/s by 1 s) while dfpipe's flows: the rolling models differ more than their matched "
+           "stiffness and limit suggest (LAMMPS alone with the rolling term removed flows at 0.28 m/s mean by 1.2 s)."
+           if c["u_max_lammps"] < 0.01 else
+           f"Both layers are still accelerating after {res['flow_time_s']:g} s (dfpipe's rough 27 deg run is steady "
+           "from ~5 s with mu_r = 0.05, docs/granular-chute.md), so two chaotic transients are compared: "
+           "the differences include their scatter, the coarse-graining (Gaussian vs bins) and the contact "
+           "details that differ (the Coulomb limit: LAMMPS |F_n total|, dfpipe max(F_n, 0); the damping of "
+           "unequal pairs)."),
         "",
     ]
     return "\n".join(lines) + "\n"
