@@ -137,3 +137,6 @@ def test_cli_tiny_chute_run_then_fit_refusal(tmp_path, monkeypatch):
     assert main(["granular", "fit", str(cfg), str(tmp_path / "c20.nc"), str(tmp_path / "c40.nc"), "-o",
                  str(tmp_path / "law.yaml")]) == 2
     assert not (tmp_path / "law.yaml").exists()
+    # two flowing slopes of a 3-layer cell: nothing left 2 diameters from base and top -> the key is named
+    with pytest.raises(InputError, match="granular.fit.exclude_diameters"):
+        stage.fit([flowing, flowing.assign_attrs(slope_deg=45.0)], block(), ["a", "b"])

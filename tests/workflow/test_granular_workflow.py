@@ -19,3 +19,20 @@ def test_granular_jobs_only_with_block(tmp_path):
     assert jobs.get("granular_chute") == 6 and jobs.get("granular_fit") == 1, jobs
     jobs = dry_run_jobs(copy_workflow(tmp_path / "without", {"plain": PLAIN}))
     assert "granular_chute" not in jobs and "granular_fit" not in jobs, jobs
+
+
+@pytest.mark.slow
+def test_granular_rules_run(tmp_path):
+    """Two tiny chute jobs (49 particles, 0.3 s flow) and the fit, through Snakemake."""
+    import yaml
+    from smk import snakemake
+
+    block = {"slopes_deg": [40, 45], "layer_thickness_m": 0.06, "domain": {"length_m": 0.07, "width_m": 0.07},
+             "settle_time_s": 0.2, "flow_time_s": 0.3, "average_time_s": 0.1, "sample_interval_s": 0.02,
+             "fit": {"exclude_diameters": 0}}
+    wd = copy_workflow(tmp_path, {"plain": PLAIN}, {"granular": block})
+    r = snakemake(wd, "results/test/granular/friction_law.yaml", "--cores", "1")
+    assert r.returncode == 0, r.stdout + r.stderr
+    doc = yaml.safe_load((wd / "results/test/granular/friction_law.yaml").read_text())
+    assert doc["format"] == "dfpipe-granular-friction" and [run["slope_deg"] for run in doc["runs"]] == [40, 45]
+    assert "granular" in (wd / "logs/test/granular_chute_rough_40.log").read_text()

@@ -268,6 +268,10 @@ def fit(datasets: list, block: dict, sources: list[str]) -> dict:
         ii.append(i[ok])
         mm.append(m[ok])
     ii, mm = np.concatenate(ii), np.concatenate(mm)
+    if ii.size < 4:
+        raise InputError(f"{ii.size} profile points of the flowing runs lie more than {block['fit']['exclude_diameters']:g} "
+                         "diameters from the base top and the flow top: too few for mu(I) (thicker layers, or a "
+                         "smaller exclude_diameters)", key="granular.fit.exclude_diameters")
     slopes = sorted({float(ds.attrs["slope_deg"]) for ds in flowing})
     if len(slopes) < 2:
         raise InputError(f"mu(I) needs flowing runs at two slopes at least, got {slopes}", key="granular.slopes_deg")
