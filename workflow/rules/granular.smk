@@ -68,7 +68,7 @@ if GRANULAR:
         threads: 1
         params:
             py=PY,
-            config=lambda wildcards: _granular_config_files()[-1],
+            config=lambda wildcards: _granular_config_files(),
             block=json.dumps(GRANULAR, sort_keys=True),
         shell:
             "{params.py:q} -m dfpipe granular fit {params.config:q} {input.runs:q} -o {output.laws:q}"

@@ -26,8 +26,9 @@ def add_parser(subparsers) -> None:
     add_common(r)
     r.set_defaults(func=run, output_files=("output",), output_dirs=())
     f = sub.add_parser("fit", help="fit mu(I) and the flow rule from chute.nc files -> friction-law YAML")
-    f.add_argument("study", help="study config file (the granular block)")
-    f.add_argument("runs", nargs="+", help="chute.nc files of `dfpipe granular run`")
+    f.add_argument("files", nargs="+", metavar="FILE",
+                   help="study config file(s) (.yaml/.yml, merged as Snakemake does, later wins), then the chute.nc "
+                        "files of `dfpipe granular run`")
     f.add_argument("-o", "--output", required=True, help="friction-law parameter file (YAML) to write")
     add_common(f)
     f.set_defaults(func=fit, output_files=("output",), output_dirs=())
@@ -84,14 +85,18 @@ def fit(args: argparse.Namespace) -> int:
     from dfpipe.granular.stage import fit as fit_runs
     from dfpipe.io.grid import read_netcdf
 
-    block = load_block([args.study])
+    configs = [f for f in args.files if f.lower().endswith((".yaml", ".yml"))]
+    runs = [f for f in args.files if f not in configs]
+    if not configs or not runs:
+        raise InputError("needs a study config (.yaml) and at least one chute.nc", key="FILE")
+    block = load_block(configs)
     datasets = []
-    for path in args.runs:
+    for path in runs:
         ds = read_netcdf(path)
         if "flowing" not in ds.attrs or "slope_deg" not in ds.attrs:
             raise InputError("not a chute.nc of `dfpipe granular run` (no flowing/slope_deg attributes)", file=path)
         datasets.append(ds)
-    doc = fit_runs(datasets, block, list(args.runs))
+    doc = fit_runs(datasets, block, runs)
     laws.write_parameter_file(args.output, doc)
     pf = doc["pouliquen_forterre"]
     logging.getLogger("dfpipe.granular").info(
