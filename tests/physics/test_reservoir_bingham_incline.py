@@ -13,14 +13,7 @@ sys.path.insert(0, str(Path(__file__).parents[2] / "benchmarks"))
 import reservoir_bingham_incline as bi  # noqa: E402
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    import numba
-
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("numba_one_thread")  # tests/physics/conftest.py
 
 
 def test_bingham_layer_stops_below_h_c_and_flows_over_a_plug_of_h_c_above():

@@ -21,14 +21,7 @@ from dfpipe.scene import validate  # noqa: E402
 SCHEME = dict(CONSISTENT, density_relaxation=CONSISTENT_RELAXATION)
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    import numba
-
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("numba_one_thread")  # tests/physics/conftest.py
 
 
 def slope(m, depth, l0):

@@ -20,15 +20,7 @@ from dfpipe.reservoir.walls import Walls
 from dfpipe.scene import validate
 
 
-@pytest.fixture(autouse=True, scope="module")
-def one_thread():
-    """These cases have a few hundred particles: thread barriers would cost more than they save."""
-    import numba
-
-    before = numba.get_num_threads()
-    numba.set_num_threads(1)
-    yield
-    numba.set_num_threads(before)
+pytestmark = pytest.mark.usefixtures("numba_one_thread")  # tests/physics/conftest.py
 
 
 def column(nx, ny, l0):
