@@ -81,6 +81,7 @@ rule ensemble_member:
                               key=lambda wildcards: wildcards.member),
         terrain=ancient("results/{scene}/terrain.nc"),
         table=ancient("results/{scene}/ensemble/members.csv"),
+        extra=runout_extra_inputs,  # the rheology summary and inflow hydrographs a member's runout reads
         kernels=kernels_compiled("runout"),
     output:
         member=kept_on_failure("results/{scene}/ensemble/members/{member}.nc"),
