@@ -21,13 +21,14 @@ include: "workflow/rules/ensemble.smk"
 include: "workflow/rules/resolution.smk"
 include: "workflow/rules/calibrate.smk"
 include: "workflow/rules/report.smk"
+include: "workflow/rules/hazard.smk"  # after report.smk: it reads the study configs as the report does
 
 
 def stage_targets():
     """The targets of every stage the report reads (each .smk defines its <stage>_targets())."""
     return (terrain_targets() + runout_targets() + erosion_targets() + rheology_targets() + granular_targets()
             + reservoir_targets() + capture_targets() + ensemble_targets() + resolution_targets()
-            + intensity_targets())
+            + intensity_targets() + hazard_targets())
 
 
 def all_targets():

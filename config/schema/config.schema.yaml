@@ -38,6 +38,44 @@ properties:
     $ref: granular.schema.yaml
   capture:
     $ref: capture.schema.yaml
+  hazard_matrix:
+    type: object
+    additionalProperties: false
+    required: [scenarios]
+    description: >-
+      Hazard levels from scenarios with return periods (dfpipe.intensity.hazard, docs/ensemble.md "Hazard
+      matrix"): each scenario is a scene of this study (all on one terrain grid) with its return period; its
+      intensity map's classes and its probability class give a level by the matrix, and the map
+      results/<study>/hazard/hazard_level.tif keeps the highest level over the scenarios (0 none,
+      1 yellow-white, 2 yellow, 3 blue, 4 red). A study without this block runs no hazard job
+    properties:
+      scheme:
+        type: string
+        default: swiss_debris_flow
+        description: Class table of the scenarios' intensity maps (the scenes' ensemble.intensity or the defaults)
+      scenarios:
+        type: array
+        minItems: 1
+        items:
+          type: object
+          additionalProperties: false
+          required: [scene, return_period_years]
+          properties:
+            scene: {type: string, pattern: "^[A-Za-z0-9_][A-Za-z0-9_.-]*$", description: "a scene of the study"}
+            return_period_years: {type: number, exclusiveMinimum: 0, description: "return period of the scenario (years)"}
+      matrix:
+        type: object
+        description: >-
+          Level per probability class (high <= 30 y, medium <= 100 y, low <= 300 y, very low beyond) for each
+          intensity class: {class: [level at high, medium, low, very low]}, levels red, blue, yellow, yellow-white,
+          none. Default: the Swiss hazard-level diagram (BWW/BRP/BUWAL 1997) as commonly reproduced
+          (high: red, red, red, yellow-white; medium: red, blue, blue, yellow-white; low: blue, yellow,
+          yellow, yellow-white), unverified against the 1997 text
+        additionalProperties:
+          type: array
+          minItems: 4
+          maxItems: 4
+          items: {enum: [red, blue, yellow, yellow-white, none]}
   resolution_check:
     type: boolean
     default: false

@@ -72,3 +72,4 @@ rule intensity_map:
 
 def intensity_targets():
     return [f"results/{s}/intensity/{k}.tif" for s in SCENES for k in _intensity_schemes(SCENES[s])]
+

@@ -22,6 +22,9 @@ def add_parser(subparsers) -> None:
     p.add_argument("-o", "--output", required=True, help="GeoTIFF to write")
     add_common(p)
     p.set_defaults(func=run, output_files=("output",))
+    from dfpipe.intensity import hazard_command  # the hazard matrix over scenarios: `dfpipe hazard`
+
+    hazard_command.add_parser(subparsers)
 
 
 def run(args) -> int:

@@ -29,6 +29,7 @@ def build(study: Study) -> Section:
         if finding:
             findings.append(f"{scene}: {finding}")
         findings += [f"{scene}: warning — {w}" for w in cautions]
+    findings += hazard_lines(study)
     if runout_rows:
         section.tables.append(Table("Runout", ["scene", "largest peak thickness (m)", "largest peak speed (m/s)",
                                                "eroded volume (m3)", "outflow volume (m3)", "stop reason"],
@@ -63,6 +64,17 @@ def runout_row(study: Study, scene: str) -> list[list]:
 
     return [[scene, largest("peak_flow_thickness"), largest("peak_speed"), last("eroded_volume"),
              last("outflow_volume"), ds.attrs.get("stop_reason", "")]]
+
+
+def hazard_lines(study: Study) -> list[str]:
+    """The study's hazard matrix over its scenarios: area per level (results/<study>/hazard/)."""
+    path = study.study_dir / "hazard" / "hazard_level.yaml"
+    if not path.is_file():
+        return []
+    doc = readers.yaml_file(study.use(path))
+    scen = ", ".join(f"{s['scene']} ({s['return_period_years']:g} y)" for s in doc["scenarios"])
+    areas = ", ".join(f"{k} {v:.4g} m2" for k, v in doc["area_m2"].items())
+    return [f"hazard levels over the scenarios {scen}: {areas} (matrix: {doc['matrix_source']})"]
 
 
 def runout_warnings(study: Study, scene: str) -> list[str]:
