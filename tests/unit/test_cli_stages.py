@@ -9,8 +9,9 @@ from dfpipe import cli
 
 def test_every_stage_has_its_subcommand():
     sub = next(a for a in cli.build_parser()._actions if a.dest == "command")
-    # each stage package registers one subcommand (kernels registers "compile")
-    assert set(sub.choices) == {*cli.STAGES} - {"kernels"} | {"compile"}
+    # each stage package registers its subcommand (kernels registers "compile"; intensity also "hazard",
+    # the hazard matrix over the intensity maps of several scenarios)
+    assert set(sub.choices) == {*cli.STAGES} - {"kernels"} | {"compile", "hazard"}
 
 
 def test_a_stage_that_fails_to_import_is_an_error_not_a_missing_subcommand(monkeypatch):
