@@ -34,8 +34,7 @@ from __future__ import annotations
 import numpy as np
 
 from dfpipe.dispatch import jit
-from dfpipe.reservoir.kernel import weight
-from dfpipe.reservoir.linear import AMG_AVAILABLE, AMG_MIN_UNKNOWNS, INDEX, AMGHierarchy, _vcycle
+from dfpipe.reservoir.linear import AMG_AVAILABLE, AMG_MIN_UNKNOWNS, INDEX, AMGHierarchy, _dot, _spmv, _vcycle
 from dfpipe.reservoir.walls import WS_GX, WS_GY, WS_ZL, behind_earlier_wall, virtual_particle
 
 NB = 5  # monomials of the second-order fit in 2-D
@@ -462,23 +461,6 @@ def pressure_rhs(div, nd, n0, dt, relaxation, surface, relaxed, alpha, p_old, gr
         if relaxed[i]:
             v += relaxation * (nd[i] - n0) / (n0 * dt * dt)
         b[i] = v
-
-
-@jit
-def _spmv(indptr, indices, data, x, y):
-    for i in range(y.shape[0]):
-        s = 0.0
-        for q in range(indptr[i], indptr[i + 1]):
-            s += data[q] * x[indices[q]]
-        y[i] = s
-
-
-@jit
-def _dot(a, b):
-    s = 0.0
-    for i in range(a.shape[0]):
-        s += a[i] * b[i]
-    return s
 
 
 @jit
